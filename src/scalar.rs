@@ -13,11 +13,12 @@ use num_dual::DualNum;
 ///
 /// Blanket-implemented for every type that is both a `num_dual::DualNum<f64>`
 /// and a `nalgebra::RealField`, which covers `f64` and all `num-dual` types.
+///
+/// The f64 (value) part is `x.re()` (from `num_dual::DualStruct`). Where a
+/// method name exists in both `DualNum` and `nalgebra::ComplexField`
+/// (`powf`, `sqrt`, ...), method syntax picks the `ComplexField` one; call
+/// `DualNum::powf(&x, n)` for an f64 exponent.
 pub trait Scalar: DualNum<f64> + nalgebra::RealField {
-    /// The f64 (value) part.
-    fn re(&self) -> f64 {
-        num_dual::DualStruct::re(self)
-    }
     /// A constant (no derivative part).
     fn cst(x: f64) -> Self {
         Self::from(x)
@@ -41,7 +42,7 @@ mod tests {
         let d = square_plus(Dual64::from(3.0).derivative());
         assert_eq!(d.re, 10.0);
         assert_eq!(d.eps, 6.0);
-        assert_eq!(Scalar::re(&d), 10.0);
+        assert_eq!(d.re(), 10.0);
         let _ = d.powi(2);
     }
 }

@@ -84,20 +84,20 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
                 condition: f64::INFINITY,
             });
         }
-        let (kmax, _) = col
-            .iter()
-            .enumerate()
-            .fold((0, -1.0), |(k, m), (i, z)| if z.norm() > m { (i, z.norm()) } else { (k, m) });
+        let (kmax, _) = col.iter().enumerate().fold((0, -1.0), |(k, m), (i, z)| {
+            if z.norm() > m {
+                (i, z.norm())
+            } else {
+                (k, m)
+            }
+        });
         let phase = col[kmax] / col[kmax].norm();
         col /= phase * norm;
         right.set_column(j, &col);
     }
-    let left = right
-        .clone()
-        .try_inverse()
-        .ok_or(LinalgError::Defective {
-            condition: f64::INFINITY,
-        })?;
+    let left = right.clone().try_inverse().ok_or(LinalgError::Defective {
+        condition: f64::INFINITY,
+    })?;
     let condition = right.norm() * left.norm();
     if !condition.is_finite() || condition > 1e10 {
         return Err(LinalgError::Defective { condition });
@@ -149,7 +149,9 @@ fn faer_eigen(a: faer::MatRef<'_, f64>) -> Result<Evd, LinalgError> {
             vecs.push((0..n).map(|i| Complex::new(u[(i, j)], 0.0)).collect());
             j += 1;
         } else {
-            let v: Vec<Complex<f64>> = (0..n).map(|i| Complex::new(u[(i, j)], u[(i, j + 1)])).collect();
+            let v: Vec<Complex<f64>> = (0..n)
+                .map(|i| Complex::new(u[(i, j)], u[(i, j + 1)]))
+                .collect();
             let vc: Vec<Complex<f64>> = v.iter().map(|z| z.conj()).collect();
             let (l1, l2) = (Complex::new(re, im), Complex::new(s_re[j + 1], s_im[j + 1]));
             if im > 0.0 {
@@ -179,10 +181,18 @@ mod tests {
         for i in 0..e.len() {
             let v = e.right.column(i);
             let r = &ac * v - v * e.values[i];
-            assert!(r.norm() < 1e-12 * (1.0 + a.norm()), "right residual {}", r.norm());
+            assert!(
+                r.norm() < 1e-12 * (1.0 + a.norm()),
+                "right residual {}",
+                r.norm()
+            );
             let w = e.left.row(i);
             let r = w * &ac - w * e.values[i];
-            assert!(r.norm() < 1e-10 * (1.0 + a.norm()), "left residual {}", r.norm());
+            assert!(
+                r.norm() < 1e-10 * (1.0 + a.norm()),
+                "left residual {}",
+                r.norm()
+            );
         }
         let id = &e.left * &e.right;
         assert!((id - DMatrix::identity(e.len(), e.len())).norm() < 1e-12);

@@ -1,0 +1,335 @@
+//! Assembly of the rigid, fully elastic and SEA models (paper Eqs. 5-41),
+//! with the dimensional derivatives of paper Table 2 in the conventions of
+//! REFERENCE-DATA.md (rigid rates per `q cbar / 2V`; elastic rates per
+//! `rate / V` or per `rate cbar / 2V` as the file states; generalized forces
+//! normalized by `qbar S cbar`).
+
+use super::{ModelKind, StateSpace};
+use crate::vehicle::{RateConvention, Vehicle};
+use crate::Scalar;
+use nalgebra::DMatrix;
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Why a model could not be built.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ModelError {
+    #[error(
+        "singular residualization: the static-elastic stiffness A_eta (paper Eq. 30) is singular \
+         (reciprocal condition {rcond:.3e}) at V = {speed}: the flight condition is at or near \
+         static divergence, so the SEA model does not exist there"
+    )]
+    SingularResidualization { rcond: f64, speed: f64 },
+    #[error("the SEA model needs at least one elastic mode")]
+    NoModes,
+    #[error("unknown model kind `{0}` (expected rigid, elastic, sea or all)")]
+    UnknownKind(String),
+}
+
+/// Dimensional quantities shared by the rows of A and B.
+struct Dim<T> {
+    qs: T,   // qbar S
+    qsc: T,  // qbar S cbar
+    m: T,    // mass
+    iyy: T,  // pitch inertia
+    v: T,    // speed
+    c2v: T,  // cbar / 2V (rigid rate non-dimensionalization)
+    rate: T, // elastic rate factor: 1/V or cbar/2V
+    cl0: T,  // trim lift coefficient W / (qbar S)
+    g: f64,  // gravity
+}
+
+fn dims<T: Scalar>(veh: &Vehicle<T>) -> Dim<T> {
+    let v = veh.flight.speed.clone();
+    let rho = veh.density();
+    let qbar = rho * v.clone() * v.clone() * 0.5;
+    let s = veh.reference.area.clone();
+    let c = veh.reference.chord.clone();
+    let qs = qbar * s;
+    let qsc = qs.clone() * c.clone();
+    let c2v = c / (v.clone() * 2.0);
+    let rate = match veh.elastic_rates {
+        RateConvention::PerV => v.clone().recip(),
+        RateConvention::PerQhat => c2v.clone(),
+    };
+    Dim {
+        cl0: veh.weight() / qs.clone(),
+        qs,
+        qsc,
+        m: veh.mass(),
+        iyy: veh.mass.iyy.clone(),
+        v,
+        c2v,
+        rate,
+        g: veh.units.gravity(),
+    }
+}
+
+fn state_names(n: usize) -> Vec<String> {
+    let mut s: Vec<String> = ["u", "alpha", "theta", "q"]
+        .iter()
+        .map(|x| x.to_string())
+        .collect();
+    s.extend((1..=n).map(|i| format!("eta_{i}")));
+    s.extend((1..=n).map(|i| format!("etadot_{i}")));
+    s
+}
+
+/// The rigid block A_R (paper Eq. 24, upper left) and B_R.
+fn rigid_rows<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>, b: &mut DMatrix<T>) {
+    let r = &veh.rigid;
+    let mv = d.m.clone() * d.v.clone();
+    // u row (Eq. 5 with Eq. 11): X_u u + X_alpha alpha - g theta + X_q q
+    a[(0, 0)] = -(d.qs.clone() * r.cd_0.clone() * 2.0) / mv.clone();
+    a[(0, 1)] = d.qs.clone() * (d.cl0.clone() - r.cd_alpha.clone()) / d.m.clone();
+    a[(0, 2)] = T::cst(-d.g);
+    a[(0, 3)] = -(d.qs.clone() * r.cd_q.clone() * d.c2v.clone()) / d.m.clone();
+    // alpha row (Eq. 7 with Eq. 13, divided by V): Z_u/V, Z_alpha/V, 1 + Z_q/V
+    a[(1, 0)] = -(d.cl0.clone() * d.qs.clone() * 2.0) / (mv.clone() * d.v.clone());
+    a[(1, 1)] = -(d.qs.clone() * (r.cl_alpha.clone() + r.cd_0.clone())) / mv.clone();
+    a[(1, 3)] = T::one() - d.qs.clone() * r.cl_q.clone() * d.c2v.clone() / mv.clone();
+    // theta row: theta' = q
+    a[(2, 3)] = T::one();
+    // q row (Eq. 9 with Eq. 15): M_alpha, M_q (M_u = 0)
+    a[(3, 1)] = d.qsc.clone() * r.cm_alpha.clone() / d.iyy.clone();
+    a[(3, 3)] = d.qsc.clone() * r.cm_q.clone() * d.c2v.clone() / d.iyy.clone();
+    for (j, c) in veh.controls.iter().enumerate() {
+        b[(0, j)] = -(d.qs.clone() * c.cd.clone()) / d.m.clone();
+        b[(1, j)] = -(d.qs.clone() * c.cl.clone()) / mv.clone();
+        b[(3, j)] = d.qsc.clone() * c.cm.clone() / d.iyy.clone();
+    }
+}
+
+/// Outputs common to all models: `u, alpha, theta, q`, then `q_cb` and
+/// `theta_cb` when every mode has a pitch slope.
+fn has_slopes<T>(veh: &Vehicle<T>) -> bool {
+    veh.modes.iter().all(|m| m.pitch_slope.is_some())
+}
+
+/// The rigid-body model (4 states).
+pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
+    let d = dims(veh);
+    let nc = veh.n_controls();
+    let mut a = DMatrix::<T>::zeros(4, 4);
+    let mut b = DMatrix::<T>::zeros(4, nc);
+    rigid_rows(veh, &d, &mut a, &mut b);
+    let mut outputs: Vec<String> = state_names(0);
+    let mut c = DMatrix::<T>::identity(4, 4);
+    if has_slopes(veh) {
+        outputs.push("q_cb".into());
+        outputs.push("theta_cb".into());
+        let mut extra = DMatrix::<T>::zeros(2, 4);
+        extra[(0, 3)] = T::one();
+        extra[(1, 2)] = T::one();
+        c = stack_rows(&c, &extra);
+    }
+    let ny = c.nrows();
+    StateSpace {
+        kind: ModelKind::Rigid,
+        a,
+        b,
+        d: DMatrix::zeros(ny, nc),
+        c,
+        states: state_names(0),
+        inputs: veh.controls.iter().map(|c| c.name.clone()).collect(),
+        outputs,
+        speed: d.v.clone(),
+        density: veh.density(),
+    }
+}
+
+/// The fully elastic (nDOF) model, paper Eq. 24 (A) and the B of Sec. III.B.1.
+pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
+    let d = dims(veh);
+    let n = veh.n_modes();
+    let nc = veh.n_controls();
+    let ns = 4 + 2 * n;
+    let mut a = DMatrix::<T>::zeros(ns, ns);
+    let mut b = DMatrix::<T>::zeros(ns, nc);
+    rigid_rows(veh, &d, &mut a, &mut b);
+    let mv = d.m.clone() * d.v.clone();
+    let (eta, etadot) = (4, 4 + n);
+    for (i, mode) in veh.modes.iter().enumerate() {
+        // A_R-eta and A_R-etadot (Eqs. 13, 15): Z_eta/V, Z_etadot/V, M_eta, M_etadot
+        a[(1, eta + i)] = -(d.qs.clone() * mode.cl_eta.clone()) / mv.clone();
+        a[(1, etadot + i)] = -(d.qs.clone() * mode.cl_etadot.clone() * d.rate.clone()) / mv.clone();
+        a[(3, eta + i)] = d.qsc.clone() * mode.cm_eta.clone() / d.iyy.clone();
+        a[(3, etadot + i)] =
+            d.qsc.clone() * mode.cm_etadot.clone() * d.rate.clone() / d.iyy.clone();
+        // eta_i' = etadot_i
+        a[(eta + i, etadot + i)] = T::one();
+        // modal equation (Eq. 17): etaddot_i = -2 zeta w etadot - w^2 eta + Xi_i / M_i
+        let row = etadot + i;
+        let xi = d.qsc.clone() / mode.generalized_mass.clone();
+        let w = mode.frequency_hz.clone() * (2.0 * PI);
+        a[(row, 1)] = xi.clone() * mode.cq_alpha.clone();
+        a[(row, 3)] = xi.clone() * mode.cq_q.clone() * d.rate.clone();
+        for j in 0..n {
+            a[(row, eta + j)] = xi.clone() * mode.cq_eta[j].clone();
+            a[(row, etadot + j)] = xi.clone() * mode.cq_etadot[j].clone() * d.rate.clone();
+        }
+        a[(row, eta + i)] -= w.clone() * w.clone();
+        a[(row, etadot + i)] -= mode.damping.clone() * w * 2.0;
+        for j in 0..nc {
+            b[(row, j)] = xi.clone() * mode.cq_delta[j].clone();
+        }
+    }
+    let (c, outputs) = elastic_outputs(veh);
+    let ny = c.nrows();
+    StateSpace {
+        kind: ModelKind::Elastic,
+        a,
+        b,
+        c,
+        d: DMatrix::zeros(ny, nc),
+        states: state_names(n),
+        inputs: veh.controls.iter().map(|c| c.name.clone()).collect(),
+        outputs,
+        speed: d.v.clone(),
+        density: veh.density(),
+    }
+}
+
+/// C of the elastic model: rigid states, `q_cb = q + sum theta_i(cb)
+/// etadot_i` (Eq. 48) and `theta_cb = theta + sum theta_i(cb) eta_i` when
+/// slopes are given, `eta_i`, and `q_cb_elastic_i = theta_i(cb) etadot_i`.
+fn elastic_outputs<T: Scalar>(veh: &Vehicle<T>) -> (DMatrix<T>, Vec<String>) {
+    let n = veh.n_modes();
+    let ns = 4 + 2 * n;
+    let mut rows: Vec<(String, Vec<(usize, T)>)> = Vec::new();
+    for (k, s) in ["u", "alpha", "theta", "q"].iter().enumerate() {
+        rows.push((s.to_string(), vec![(k, T::one())]));
+    }
+    let slopes: Option<Vec<T>> = veh.modes.iter().map(|m| m.pitch_slope.clone()).collect();
+    if let Some(sl) = &slopes {
+        let mut q = vec![(3, T::one())];
+        let mut th = vec![(2, T::one())];
+        for (i, s) in sl.iter().enumerate() {
+            q.push((4 + n + i, s.clone()));
+            th.push((4 + i, s.clone()));
+        }
+        rows.push(("q_cb".into(), q));
+        rows.push(("theta_cb".into(), th));
+    }
+    for i in 0..n {
+        rows.push((format!("eta_{}", i + 1), vec![(4 + i, T::one())]));
+    }
+    if let Some(sl) = &slopes {
+        for (i, s) in sl.iter().enumerate() {
+            rows.push((
+                format!("q_cb_elastic_{}", i + 1),
+                vec![(4 + n + i, s.clone())],
+            ));
+        }
+    }
+    let mut c = DMatrix::<T>::zeros(rows.len(), ns);
+    for (r, (_, entries)) in rows.iter().enumerate() {
+        for (k, v) in entries {
+            c[(r, *k)] = v.clone();
+        }
+    }
+    (c, rows.into_iter().map(|(n, _)| n).collect())
+}
+
+/// The static-elastically adjusted model: residualize `eta` with
+/// `etadot = etaddot = 0` (paper Eqs. 28-41).
+pub fn residualize<T: Scalar>(
+    full: &StateSpace<T>,
+    n_modes: usize,
+) -> Result<StateSpace<T>, ModelError> {
+    if n_modes == 0 {
+        return Err(ModelError::NoModes);
+    }
+    let n = n_modes;
+    let (eta, etadot) = (4, 4 + n);
+    let a = &full.a;
+    let a_r = a.view((0, 0), (4, 4)).clone_owned();
+    let a_r_eta = a.view((0, eta), (4, n)).clone_owned();
+    let a_er = a.view((etadot, 0), (n, 4)).clone_owned();
+    let a_eta = a.view((etadot, eta), (n, n)).clone_owned();
+    let b_r = full.b.rows(0, 4).clone_owned();
+    let b_e = full.b.rows(etadot, n).clone_owned();
+    let c_r = full.c.columns(0, 4).clone_owned();
+    let c_eta = full.c.columns(eta, n).clone_owned();
+    // Conditioning check on the f64 part (Eq. 30 needs A_eta^-1).
+    let rcond = reciprocal_condition(&a_eta.map(|x| x.re()));
+    if !(rcond > 1e-12) {
+        return Err(ModelError::SingularResidualization {
+            rcond,
+            speed: full.speed.re(),
+        });
+    }
+    let lu = a_eta.lu();
+    // Eq. 30: eta0 = -A_eta^-1 (A_ER x_R + B_E u)
+    let (Some(k_x), Some(k_u)) = (lu.solve(&a_er), lu.solve(&b_e)) else {
+        return Err(ModelError::SingularResidualization {
+            rcond: 0.0,
+            speed: full.speed.re(),
+        });
+    };
+    // Eqs. 35-36 and 40-41
+    let a_sea = a_r - &a_r_eta * &k_x;
+    let b_sea = b_r - &a_r_eta * &k_u;
+    let c_sea = c_r - &c_eta * &k_x;
+    let d_sea = &full.d - &c_eta * &k_u;
+    // Outputs that are elastic rates vanish in the SEA model; keep the names.
+    let keep: Vec<usize> = full
+        .outputs
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| !o.starts_with("q_cb_elastic_"))
+        .map(|(k, _)| k)
+        .collect();
+    let c_sea = c_sea.select_rows(keep.iter());
+    let d_sea = d_sea.select_rows(keep.iter());
+    Ok(StateSpace {
+        kind: ModelKind::Sea,
+        a: a_sea,
+        b: b_sea,
+        c: c_sea,
+        d: d_sea,
+        states: full.states[..4].to_vec(),
+        inputs: full.inputs.clone(),
+        outputs: keep.iter().map(|&k| full.outputs[k].clone()).collect(),
+        speed: full.speed.clone(),
+        density: full.density.clone(),
+    })
+}
+
+/// Build one model of a vehicle.
+pub fn assemble<T: Scalar>(veh: &Vehicle<T>, kind: ModelKind) -> Result<StateSpace<T>, ModelError> {
+    match kind {
+        ModelKind::Rigid => Ok(rigid(veh)),
+        ModelKind::Elastic => Ok(elastic(veh)),
+        ModelKind::Sea => residualize(&elastic(veh), veh.n_modes()),
+    }
+}
+
+/// 1-norm reciprocal condition number via an explicit inverse (the matrices
+/// here are small: n modes).
+pub(crate) fn reciprocal_condition(m: &DMatrix<f64>) -> f64 {
+    let norm1 = |x: &DMatrix<f64>| {
+        (0..x.ncols())
+            .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    match m.clone().try_inverse() {
+        Some(inv) if inv.iter().all(|x| x.is_finite()) => {
+            let r = 1.0 / (norm1(m) * norm1(&inv));
+            if r.is_finite() {
+                r
+            } else {
+                0.0
+            }
+        }
+        _ => 0.0,
+    }
+}
+
+fn stack_rows<T: Scalar>(top: &DMatrix<T>, bottom: &DMatrix<T>) -> DMatrix<T> {
+    let mut out = DMatrix::<T>::zeros(top.nrows() + bottom.nrows(), top.ncols());
+    out.view_mut((0, 0), top.shape()).copy_from(top);
+    out.view_mut((top.nrows(), 0), bottom.shape())
+        .copy_from(bottom);
+    out
+}

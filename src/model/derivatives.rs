@@ -1,0 +1,70 @@
+//! Non-dimensional derivatives recovered from a 4-state model (paper Tables 6
+//! and 12): inverting the dimensional forms of paper Table 2 on the entries of
+//! `A_SEA`, `B_SEA` (Eq. 36) gives the static-elastically adjusted `CL` and
+//! `CM` derivatives; on the rigid model it gives back the file's values.
+
+use super::StateSpace;
+use crate::vehicle::Vehicle;
+use crate::Scalar;
+use serde::Serialize;
+
+/// `CL` and `CM` derivatives for alpha, q (per `q cbar / 2V`) and each control.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(non_snake_case)]
+pub struct NondimDerivatives<T> {
+    pub CL_alpha: T,
+    pub CL_q: T,
+    pub CM_alpha: T,
+    pub CM_q: T,
+    /// Per control, in the vehicle's control order.
+    pub CL_delta: Vec<T>,
+    pub CM_delta: Vec<T>,
+}
+
+impl<T: Scalar> NondimDerivatives<T> {
+    /// Named entries, e.g. `("CL_alpha", x)`, `("CM_delta[2]", x)`.
+    pub fn named(&self) -> Vec<(String, T)> {
+        let mut out = vec![
+            ("CL_alpha".to_string(), self.CL_alpha.clone()),
+            ("CL_q".to_string(), self.CL_q.clone()),
+            ("CM_alpha".to_string(), self.CM_alpha.clone()),
+            ("CM_q".to_string(), self.CM_q.clone()),
+        ];
+        for (j, x) in self.CL_delta.iter().enumerate() {
+            out.push((format!("CL_delta[{j}]"), x.clone()));
+        }
+        for (j, x) in self.CM_delta.iter().enumerate() {
+            out.push((format!("CM_delta[{j}]"), x.clone()));
+        }
+        out
+    }
+}
+
+/// Recover `CL`, `CM` derivatives from the rigid-body rows of a 4-state
+/// model (rigid or SEA) built for `veh`:
+/// `CL_alpha = -A[alpha,alpha] m V / (qbar S) - CD_0`,
+/// `CL_q = (1 - A[alpha,q]) m V / (qbar S) / (cbar/2V)`,
+/// `CM_alpha = A[q,alpha] Iyy / (qbar S cbar)`, `CM_q = A[q,q] Iyy / (qbar S cbar) / (cbar/2V)`,
+/// `CL_delta = -B[alpha,delta] m V / (qbar S)`, `CM_delta = B[q,delta] Iyy / (qbar S cbar)`.
+pub fn sea_derivatives<T: Scalar>(veh: &Vehicle<T>, model: &StateSpace<T>) -> NondimDerivatives<T> {
+    let v = model.speed.clone();
+    let qs = model.density.clone() * v.clone() * v.clone() * 0.5 * veh.reference.area.clone();
+    let qsc = qs.clone() * veh.reference.chord.clone();
+    let c2v = veh.reference.chord.clone() / (v.clone() * 2.0);
+    let mv = veh.mass() * v;
+    let iyy = veh.mass.iyy.clone();
+    let (a, b) = (&model.a, &model.b);
+    let nc = b.ncols();
+    NondimDerivatives {
+        CL_alpha: -(a[(1, 1)].clone() * mv.clone()) / qs.clone() - veh.rigid.cd_0.clone(),
+        CL_q: (T::one() - a[(1, 3)].clone()) * mv.clone() / (qs.clone() * c2v.clone()),
+        CM_alpha: a[(3, 1)].clone() * iyy.clone() / qsc.clone(),
+        CM_q: a[(3, 3)].clone() * iyy.clone() / (qsc.clone() * c2v),
+        CL_delta: (0..nc)
+            .map(|j| -(b[(1, j)].clone() * mv.clone()) / qs.clone())
+            .collect(),
+        CM_delta: (0..nc)
+            .map(|j| b[(3, j)].clone() * iyy.clone() / qsc.clone())
+            .collect(),
+    }
+}

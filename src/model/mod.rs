@@ -1,0 +1,108 @@
+//! State-space models of the paper (Section III.B): rigid, fully elastic and
+//! static-elastically adjusted (SEA), assembled from a [`Vehicle<T>`] for any
+//! [`Scalar`] `T`.
+//!
+//! States, in the paper's order (Eq. 24): `u` (speed unit), `alpha`, `theta`
+//! (rad), `q` (rad/s), then `eta_1..n`, `etadot_1..n`. Inputs: one per
+//! control, per rad of deflection. Outputs: `u`, `alpha`, `theta`, `q`; when
+//! every mode has a `pitch_slope`, the centerbody pitch rate `q_cb` (Eq. 48)
+//! and attitude `theta_cb`; for the elastic and SEA models `eta_i`; for the
+//! elastic model each elastic contribution `q_cb_elastic_i` (Figure 15).
+
+pub mod assemble;
+pub mod derivatives;
+
+pub use assemble::{assemble, elastic, residualize, rigid, ModelError};
+pub use derivatives::{sea_derivatives, NondimDerivatives};
+
+use crate::Scalar;
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+/// Which of the paper's three models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// Rigid body: `u, alpha, theta, q`.
+    Rigid,
+    /// Fully elastic (nDOF), paper Eq. 24.
+    Elastic,
+    /// Static-elastically adjusted, paper Eqs. 28-41.
+    Sea,
+}
+
+impl ModelKind {
+    pub const ALL: [ModelKind; 3] = [ModelKind::Rigid, ModelKind::Elastic, ModelKind::Sea];
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Rigid => "rigid",
+            ModelKind::Elastic => "elastic",
+            ModelKind::Sea => "sea",
+        }
+    }
+    pub fn title(self) -> &'static str {
+        match self {
+            ModelKind::Rigid => "Rigid",
+            ModelKind::Elastic => "Fully elastic",
+            ModelKind::Sea => "Static-elastically adjusted",
+        }
+    }
+    pub fn parse(s: &str) -> Option<ModelKind> {
+        match s.to_ascii_lowercase().as_str() {
+            "rigid" => Some(ModelKind::Rigid),
+            "elastic" | "full" | "fully_elastic" => Some(ModelKind::Elastic),
+            "sea" | "static_elastic" => Some(ModelKind::Sea),
+            _ => None,
+        }
+    }
+}
+
+/// A linear time-invariant model `x' = A x + B u`, `y = C x + D u`
+/// (paper Eqs. 18-19) with named states, inputs and outputs, and the flight
+/// condition it was built at.
+#[derive(Debug, Clone)]
+pub struct StateSpace<T> {
+    pub kind: ModelKind,
+    pub a: DMatrix<T>,
+    pub b: DMatrix<T>,
+    pub c: DMatrix<T>,
+    pub d: DMatrix<T>,
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+    /// True airspeed of the flight condition.
+    pub speed: T,
+    /// Air density of the flight condition.
+    pub density: T,
+}
+
+impl<T: Scalar> StateSpace<T> {
+    pub fn n_states(&self) -> usize {
+        self.a.nrows()
+    }
+    pub fn output_index(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|o| o == name)
+    }
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|o| o == name)
+    }
+    pub fn state_index(&self, name: &str) -> Option<usize> {
+        self.states.iter().position(|o| o == name)
+    }
+    /// The f64 part of the model.
+    pub fn re(&self) -> StateSpace<f64> {
+        let m = |x: &DMatrix<T>| x.map(|v| v.re());
+        StateSpace {
+            kind: self.kind,
+            a: m(&self.a),
+            b: m(&self.b),
+            c: m(&self.c),
+            d: m(&self.d),
+            states: self.states.clone(),
+            inputs: self.inputs.clone(),
+            outputs: self.outputs.clone(),
+            speed: self.speed.re(),
+            density: self.density.re(),
+        }
+    }
+}

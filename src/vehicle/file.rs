@@ -1,0 +1,575 @@
+//! Aircraft files: TOML or JSON, one schema (README "Aircraft file").
+//!
+//! Loading goes in four steps, each with errors that name the file, the
+//! dotted field path and what was expected:
+//! 1. parse the text (TOML or JSON, by extension, else by trying both);
+//! 2. check every key against the schema, suggesting the nearest valid name;
+//! 3. deserialize into the serde types of this module (types, missing fields);
+//! 4. validate values (finite, positive where physical, array lengths) and
+//!    build a [`Vehicle<f64>`].
+
+use super::atmosphere::{H_MAX, H_MIN};
+use super::units::{RateConvention, Units};
+use super::{Air, Control, Flight, MassProps, MassSpec, Mode, Reference, Rigid, Vehicle};
+use serde::Deserialize;
+use std::path::Path;
+use thiserror::Error;
+
+/// Why an aircraft (or study) file could not be used.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum InputError {
+    #[error("{file}: cannot read the file: {message}")]
+    Io { file: String, message: String },
+    #[error("{file}: not valid {format}: {message}")]
+    Syntax {
+        file: String,
+        format: &'static str,
+        message: String,
+    },
+    #[error("{file}: unknown key `{path}`{hint}")]
+    UnknownKey {
+        file: String,
+        path: String,
+        hint: String,
+    },
+    #[error("{file}: field `{path}`: {message}")]
+    Field {
+        file: String,
+        path: String,
+        message: String,
+    },
+}
+
+/// File formats of aircraft and study files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileFormat {
+    Toml,
+    Json,
+}
+
+// ---- serde types of the file ------------------------------------------------
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileVehicle {
+    name: Option<String>,
+    #[allow(dead_code)]
+    description: Option<String>,
+    #[serde(default)]
+    units: Units,
+    #[serde(default)]
+    elastic_rates: RateConvention,
+    reference: FileReference,
+    mass: FileMass,
+    flight: FileFlight,
+    rigid: FileRigid,
+    #[serde(default)]
+    controls: Vec<FileControl>,
+    #[serde(default)]
+    modes: Vec<FileMode>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileReference {
+    area: f64,
+    chord: f64,
+    span: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileMass {
+    weight: Option<f64>,
+    mass: Option<f64>,
+    iyy: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileFlight {
+    speed: f64,
+    altitude: Option<f64>,
+    density: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct FileRigid {
+    CL_alpha: f64,
+    CL_q: f64,
+    CM_alpha: f64,
+    CM_q: f64,
+    #[serde(default)]
+    CD_0: f64,
+    #[serde(default)]
+    CD_alpha: f64,
+    #[serde(default)]
+    CD_q: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct FileControl {
+    name: String,
+    description: Option<String>,
+    CL: f64,
+    #[serde(default)]
+    CD: f64,
+    CM: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct FileMode {
+    name: Option<String>,
+    #[allow(dead_code)]
+    description: Option<String>,
+    frequency_hz: f64,
+    damping: f64,
+    generalized_mass: f64,
+    CL_eta: f64,
+    CL_etadot: f64,
+    CM_eta: f64,
+    CM_etadot: f64,
+    CQ_alpha: f64,
+    CQ_q: f64,
+    CQ_eta: Vec<f64>,
+    CQ_etadot: Vec<f64>,
+    #[serde(default)]
+    CQ_delta: Vec<f64>,
+    pitch_slope: Option<f64>,
+}
+
+// ---- key schema (for unknown-key hints) ------------------------------------
+
+/// A section of the schema: its valid keys and, for keys that hold a table
+/// or an array of tables, the schema of that child.
+pub(crate) struct Section {
+    pub keys: &'static [&'static str],
+    pub children: &'static [(&'static str, &'static Section)],
+}
+
+const REFERENCE: Section = Section {
+    keys: &["area", "chord", "span"],
+    children: &[],
+};
+const MASS: Section = Section {
+    keys: &["weight", "mass", "iyy"],
+    children: &[],
+};
+const FLIGHT: Section = Section {
+    keys: &["speed", "altitude", "density"],
+    children: &[],
+};
+const RIGID: Section = Section {
+    keys: &[
+        "CL_alpha", "CL_q", "CM_alpha", "CM_q", "CD_0", "CD_alpha", "CD_q",
+    ],
+    children: &[],
+};
+const CONTROL: Section = Section {
+    keys: &["name", "description", "CL", "CD", "CM"],
+    children: &[],
+};
+const MODE: Section = Section {
+    keys: &[
+        "name",
+        "description",
+        "frequency_hz",
+        "damping",
+        "generalized_mass",
+        "CL_eta",
+        "CL_etadot",
+        "CM_eta",
+        "CM_etadot",
+        "CQ_alpha",
+        "CQ_q",
+        "CQ_eta",
+        "CQ_etadot",
+        "CQ_delta",
+        "pitch_slope",
+    ],
+    children: &[],
+};
+pub(crate) const VEHICLE: Section = Section {
+    keys: &[
+        "name",
+        "description",
+        "units",
+        "elastic_rates",
+        "reference",
+        "mass",
+        "flight",
+        "rigid",
+        "controls",
+        "modes",
+    ],
+    children: &[
+        ("reference", &REFERENCE),
+        ("mass", &MASS),
+        ("flight", &FLIGHT),
+        ("rigid", &RIGID),
+        ("controls", &CONTROL),
+        ("modes", &MODE),
+    ],
+};
+
+/// Nearest valid key for a hint, if any is close enough.
+pub(crate) fn nearest<'a>(key: &str, valid: &[&'a str]) -> Option<&'a str> {
+    let lower = key.to_ascii_lowercase();
+    valid
+        .iter()
+        .map(|v| {
+            let d = strsim::levenshtein(&lower, &v.to_ascii_lowercase());
+            (d, *v)
+        })
+        .filter(|(d, v)| *d <= 2.max(v.len() / 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, v)| v)
+}
+
+/// Walk a parsed document against a schema; the first unknown key is an error.
+pub(crate) fn check_keys(
+    file: &str,
+    value: &serde_json::Value,
+    section: &Section,
+    prefix: &str,
+) -> Result<(), InputError> {
+    let serde_json::Value::Object(map) = value else {
+        return Ok(()); // type errors are reported by serde with their path
+    };
+    for (key, child) in map {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        if !section.keys.contains(&key.as_str()) {
+            let hint = match nearest(key, section.keys) {
+                Some(n) => format!(" (did you mean `{n}`?)"),
+                None => format!("; valid keys here: {}", section.keys.join(", ")),
+            };
+            return Err(InputError::UnknownKey {
+                file: file.to_string(),
+                path,
+                hint,
+            });
+        }
+        if let Some((_, sub)) = section.children.iter().find(|(k, _)| k == key) {
+            match child {
+                serde_json::Value::Array(items) => {
+                    for (i, item) in items.iter().enumerate() {
+                        check_keys(file, item, sub, &format!("{path}[{i}]"))?;
+                    }
+                }
+                other => check_keys(file, other, sub, &path)?,
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Parse TOML or JSON text into a JSON value tree (TOML NaN/inf become
+/// strings `"nan"`/`"inf"` so that the finiteness check can name them).
+pub(crate) fn parse_tree(
+    file: &str,
+    text: &str,
+    format: Option<FileFormat>,
+) -> Result<(serde_json::Value, FileFormat), InputError> {
+    let try_toml = |text: &str| -> Result<serde_json::Value, String> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+        Ok(toml_to_json(toml::Value::Table(table)))
+    };
+    let try_json = |text: &str| -> Result<serde_json::Value, String> {
+        serde_json::from_str(text).map_err(|e| e.to_string())
+    };
+    match format {
+        Some(FileFormat::Toml) => {
+            try_toml(text)
+                .map(|v| (v, FileFormat::Toml))
+                .map_err(|message| InputError::Syntax {
+                    file: file.into(),
+                    format: "TOML",
+                    message,
+                })
+        }
+        Some(FileFormat::Json) => {
+            try_json(text)
+                .map(|v| (v, FileFormat::Json))
+                .map_err(|message| InputError::Syntax {
+                    file: file.into(),
+                    format: "JSON",
+                    message,
+                })
+        }
+        None => match try_json(text) {
+            Ok(v) => Ok((v, FileFormat::Json)),
+            Err(_) => try_toml(text)
+                .map(|v| (v, FileFormat::Toml))
+                .map_err(|message| InputError::Syntax {
+                    file: file.into(),
+                    format: "TOML or JSON",
+                    message,
+                }),
+        },
+    }
+}
+
+fn toml_to_json(v: toml::Value) -> serde_json::Value {
+    use serde_json::Value as J;
+    match v {
+        toml::Value::String(s) => J::String(s),
+        toml::Value::Integer(i) => J::from(i),
+        toml::Value::Float(f) => serde_json::Number::from_f64(f)
+            .map(J::Number)
+            .unwrap_or_else(|| J::String(format!("{f}"))),
+        toml::Value::Boolean(b) => J::Bool(b),
+        toml::Value::Datetime(d) => J::String(d.to_string()),
+        toml::Value::Array(a) => J::Array(a.into_iter().map(toml_to_json).collect()),
+        toml::Value::Table(t) => {
+            J::Object(t.into_iter().map(|(k, v)| (k, toml_to_json(v))).collect())
+        }
+    }
+}
+
+/// Deserialize a checked tree into serde type `D`, mapping serde's errors
+/// to [`InputError::Field`] with the dotted path.
+pub(crate) fn deserialize_tree<D: serde::de::DeserializeOwned>(
+    file: &str,
+    tree: serde_json::Value,
+) -> Result<D, InputError> {
+    serde_path_to_error::deserialize::<_, D>(tree).map_err(|e| {
+        let mut path = e.path().to_string();
+        let inner = e.inner().to_string();
+        let message = if let Some(rest) = inner.strip_prefix("missing field `") {
+            let field = rest.split('`').next().unwrap_or("");
+            path = if path == "." || path.is_empty() {
+                field.to_string()
+            } else {
+                format!("{path}.{field}")
+            };
+            "missing (required)".to_string()
+        } else if inner.contains("invalid type: string \"nan\"")
+            || inner.contains("invalid type: string \"inf\"")
+            || inner.contains("invalid type: string \"-inf\"")
+        {
+            "expected a finite number, found NaN or infinity".to_string()
+        } else {
+            inner.replace("invalid type: ", "wrong type: found ")
+        };
+        InputError::Field {
+            file: file.into(),
+            path,
+            message,
+        }
+    })
+}
+
+/// Read and validate an aircraft file (TOML or JSON).
+pub fn load(path: impl AsRef<Path>) -> Result<Vehicle<f64>, InputError> {
+    let path = path.as_ref();
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| InputError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    parse(&file, &text, format_of(path))
+}
+
+/// The format a path's extension names, if any.
+pub fn format_of(path: &Path) -> Option<FileFormat> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("toml") => Some(FileFormat::Toml),
+        Some(e) if e.eq_ignore_ascii_case("json") => Some(FileFormat::Json),
+        _ => None,
+    }
+}
+
+/// Parse and validate aircraft-file text; `file` names it in errors.
+pub fn parse(
+    file: &str,
+    text: &str,
+    format: Option<FileFormat>,
+) -> Result<Vehicle<f64>, InputError> {
+    let (tree, _) = parse_tree(file, text, format)?;
+    check_keys(file, &tree, &VEHICLE, "")?;
+    let raw: FileVehicle = deserialize_tree(file, tree)?;
+    build(file, raw)
+}
+
+fn build(file: &str, raw: FileVehicle) -> Result<Vehicle<f64>, InputError> {
+    let err = |path: &str, message: String| InputError::Field {
+        file: file.into(),
+        path: path.into(),
+        message,
+    };
+    let mass = match (raw.mass.weight, raw.mass.mass) {
+        (Some(w), None) => MassSpec::Weight(w),
+        (None, Some(m)) => MassSpec::Mass(m),
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "mass",
+                "give either `weight` or `mass`, not both".into(),
+            ))
+        }
+        (None, None) => {
+            return Err(err(
+                "mass.weight",
+                "missing: give `weight` or `mass`".into(),
+            ))
+        }
+    };
+    let air = match (raw.flight.altitude, raw.flight.density) {
+        (Some(h), None) => Air::Altitude(h),
+        (None, Some(d)) => Air::Density(d),
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "flight",
+                "give either `altitude` or `density`, not both".into(),
+            ))
+        }
+        (None, None) => {
+            return Err(err(
+                "flight.altitude",
+                "missing: give `altitude` (ISA) or `density`".into(),
+            ))
+        }
+    };
+    let n_controls = raw.controls.len();
+    let n_modes = raw.modes.len();
+    let controls: Vec<Control<f64>> = raw
+        .controls
+        .into_iter()
+        .map(|c| Control {
+            name: c.name,
+            description: c.description,
+            cl: c.CL,
+            cd: c.CD,
+            cm: c.CM,
+        })
+        .collect();
+    for (j, c) in controls.iter().enumerate() {
+        if c.name.trim().is_empty() {
+            return Err(err(
+                &format!("controls[{j}].name"),
+                "must not be empty".into(),
+            ));
+        }
+        if controls[..j].iter().any(|o| o.name == c.name) {
+            return Err(err(
+                &format!("controls[{j}].name"),
+                format!("duplicate control name `{}`", c.name),
+            ));
+        }
+    }
+    let mut modes = Vec::with_capacity(n_modes);
+    for (i, m) in raw.modes.into_iter().enumerate() {
+        for (field, len, want, what) in [
+            ("CQ_eta", m.CQ_eta.len(), n_modes, "modes"),
+            ("CQ_etadot", m.CQ_etadot.len(), n_modes, "modes"),
+            ("CQ_delta", m.CQ_delta.len(), n_controls, "controls"),
+        ] {
+            if len != want {
+                return Err(err(
+                    &format!("modes[{i}].{field}"),
+                    format!("expected {want} values (one per {what}), found {len}"),
+                ));
+            }
+        }
+        modes.push(Mode {
+            name: m.name.unwrap_or_else(|| format!("mode {}", i + 1)),
+            frequency_hz: m.frequency_hz,
+            damping: m.damping,
+            generalized_mass: m.generalized_mass,
+            cl_eta: m.CL_eta,
+            cl_etadot: m.CL_etadot,
+            cm_eta: m.CM_eta,
+            cm_etadot: m.CM_etadot,
+            cq_alpha: m.CQ_alpha,
+            cq_q: m.CQ_q,
+            cq_eta: m.CQ_eta,
+            cq_etadot: m.CQ_etadot,
+            cq_delta: m.CQ_delta,
+            pitch_slope: m.pitch_slope,
+        });
+    }
+    let r = raw.rigid;
+    let v = Vehicle {
+        name: raw.name.unwrap_or_else(|| "aircraft".into()),
+        units: raw.units,
+        elastic_rates: raw.elastic_rates,
+        reference: Reference {
+            area: raw.reference.area,
+            chord: raw.reference.chord,
+            span: raw.reference.span,
+        },
+        mass: MassProps {
+            mass,
+            iyy: raw.mass.iyy,
+        },
+        flight: Flight {
+            speed: raw.flight.speed,
+            air,
+        },
+        rigid: Rigid {
+            cl_alpha: r.CL_alpha,
+            cl_q: r.CL_q,
+            cm_alpha: r.CM_alpha,
+            cm_q: r.CM_q,
+            cd_0: r.CD_0,
+            cd_alpha: r.CD_alpha,
+            cd_q: r.CD_q,
+        },
+        controls,
+        modes,
+    };
+    validate(&v).map_err(|(path, message)| err(&path, message))?;
+    Ok(v)
+}
+
+/// Check the values of a vehicle: every number finite, physical quantities
+/// positive, altitude inside the ISA model. Returns the offending dotted
+/// path and what was expected.
+pub fn validate(v: &Vehicle<f64>) -> Result<(), (String, String)> {
+    let mut problem: Option<(String, String)> = None;
+    let to_m = v.units.length_to_m();
+    v.map_named(&mut |name, x| {
+        if problem.is_some() {
+            return;
+        }
+        let field = name.rsplit('.').next().unwrap_or(name);
+        let msg = if !x.is_finite() {
+            Some(format!("expected a finite number, found {x}"))
+        } else {
+            match field {
+                "area" | "chord" | "span" | "weight" | "mass" | "iyy" | "speed" | "density"
+                | "frequency_hz" | "generalized_mass"
+                    if *x <= 0.0 =>
+                {
+                    Some(format!("expected a positive number, found {x}"))
+                }
+                "damping" if !(0.0..1.0).contains(x) => Some(format!(
+                    "expected a structural damping ratio in [0, 1), found {x}"
+                )),
+                "altitude" if !(H_MIN..=H_MAX).contains(&(x * to_m)) => Some(format!(
+                    "expected an altitude within the ISA model ({:.0} to {:.0} {}), found {x}",
+                    H_MIN / to_m,
+                    H_MAX / to_m,
+                    v.units.length()
+                )),
+                _ => None,
+            }
+        };
+        if let Some(m) = msg {
+            problem = Some((name.to_string(), m));
+        }
+    });
+    match problem {
+        Some(p) => Err(p),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,372 @@
+//! Aircraft inputs: the [`Vehicle`] type (generic over the scalar), its file
+//! format, the ISA atmosphere, units and the parameter registry.
+//!
+//! Every differentiable number of a vehicle has a stable dotted name
+//! (`modes[0].frequency_hz`, `controls[3].CL`, `mass.iyy`, ...), given by
+//! [`Vehicle::map_named`], the one place that walks all of them. Sensitivity
+//! reports, design variables and dual seeding all go through it.
+
+pub mod atmosphere;
+pub mod file;
+pub mod units;
+
+pub use file::{load, parse, FileFormat, InputError};
+pub use units::{RateConvention, Units};
+
+use crate::Scalar;
+
+/// Reference geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference<T> {
+    /// Wing reference area S.
+    pub area: T,
+    /// Mean aerodynamic chord cbar.
+    pub chord: T,
+    /// Span b.
+    pub span: T,
+}
+
+/// How the file gives the vehicle's mass.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MassSpec<T> {
+    Weight(T),
+    Mass(T),
+}
+
+/// Mass properties.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassProps<T> {
+    pub mass: MassSpec<T>,
+    /// Pitch moment of inertia Iyy.
+    pub iyy: T,
+}
+
+/// How the file gives the air density.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Air<T> {
+    /// ISA altitude (ft or m).
+    Altitude(T),
+    /// Density (slug/ft^3 or kg/m^3).
+    Density(T),
+}
+
+/// Flight condition: level flight, stability axes, Theta0 = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flight<T> {
+    pub speed: T,
+    pub air: Air<T>,
+}
+
+/// Rigid non-dimensional stability derivatives, per rad; rate derivatives
+/// per `q cbar / 2V` (paper Table 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rigid<T> {
+    pub cl_alpha: T,
+    pub cl_q: T,
+    pub cm_alpha: T,
+    pub cm_q: T,
+    pub cd_0: T,
+    pub cd_alpha: T,
+    pub cd_q: T,
+}
+
+/// One (symmetric) control input: derivatives per rad of deflection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Control<T> {
+    pub name: String,
+    pub description: Option<String>,
+    pub cl: T,
+    pub cd: T,
+    pub cm: T,
+}
+
+/// One elastic mode with its aeroelastic derivatives (paper Table 1, Table C).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode<T> {
+    pub name: String,
+    pub frequency_hz: T,
+    pub damping: T,
+    pub generalized_mass: T,
+    pub cl_eta: T,
+    pub cl_etadot: T,
+    pub cm_eta: T,
+    pub cm_etadot: T,
+    pub cq_alpha: T,
+    pub cq_q: T,
+    /// `CQ_{i,eta_j}` over modes j.
+    pub cq_eta: Vec<T>,
+    /// `CQ_{i,etadot_j}` over modes j.
+    pub cq_etadot: Vec<T>,
+    /// `CQ_{i,delta_j}` over controls j.
+    pub cq_delta: Vec<T>,
+    /// Pitch rotation of the mode at the centerbody sensor, rad per unit eta.
+    pub pitch_slope: Option<T>,
+}
+
+/// A flexible aircraft described by non-dimensional stability and
+/// aeroelastic derivatives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle<T> {
+    pub name: String,
+    pub units: Units,
+    pub elastic_rates: RateConvention,
+    pub reference: Reference<T>,
+    pub mass: MassProps<T>,
+    pub flight: Flight<T>,
+    pub rigid: Rigid<T>,
+    pub controls: Vec<Control<T>>,
+    pub modes: Vec<Mode<T>>,
+}
+
+/// One entry of the parameter registry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Stable dotted name, e.g. `modes[1].CQ_eta[2]`.
+    pub name: String,
+    pub value: f64,
+    /// Unit of the value in the vehicle's unit system.
+    pub unit: String,
+}
+
+impl<T: Clone> Vehicle<T> {
+    /// Map every differentiable number, with its dotted name, to a new
+    /// scalar type. The one walk over all parameters (the registry).
+    pub fn map_named<U>(&self, f: &mut impl FnMut(&str, &T) -> U) -> Vehicle<U> {
+        let r = &self.reference;
+        let reference = Reference {
+            area: f("reference.area", &r.area),
+            chord: f("reference.chord", &r.chord),
+            span: f("reference.span", &r.span),
+        };
+        let mass = MassProps {
+            mass: match &self.mass.mass {
+                MassSpec::Weight(w) => MassSpec::Weight(f("mass.weight", w)),
+                MassSpec::Mass(m) => MassSpec::Mass(f("mass.mass", m)),
+            },
+            iyy: f("mass.iyy", &self.mass.iyy),
+        };
+        let flight = Flight {
+            speed: f("flight.speed", &self.flight.speed),
+            air: match &self.flight.air {
+                Air::Altitude(h) => Air::Altitude(f("flight.altitude", h)),
+                Air::Density(d) => Air::Density(f("flight.density", d)),
+            },
+        };
+        let g = &self.rigid;
+        let rigid = Rigid {
+            cl_alpha: f("rigid.CL_alpha", &g.cl_alpha),
+            cl_q: f("rigid.CL_q", &g.cl_q),
+            cm_alpha: f("rigid.CM_alpha", &g.cm_alpha),
+            cm_q: f("rigid.CM_q", &g.cm_q),
+            cd_0: f("rigid.CD_0", &g.cd_0),
+            cd_alpha: f("rigid.CD_alpha", &g.cd_alpha),
+            cd_q: f("rigid.CD_q", &g.cd_q),
+        };
+        let controls = self
+            .controls
+            .iter()
+            .enumerate()
+            .map(|(j, c)| Control {
+                name: c.name.clone(),
+                description: c.description.clone(),
+                cl: f(&format!("controls[{j}].CL"), &c.cl),
+                cd: f(&format!("controls[{j}].CD"), &c.cd),
+                cm: f(&format!("controls[{j}].CM"), &c.cm),
+            })
+            .collect();
+        let modes = self
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let mut s = |field: &str, v: &T| f(&format!("modes[{i}].{field}"), v);
+                let frequency_hz = s("frequency_hz", &m.frequency_hz);
+                let damping = s("damping", &m.damping);
+                let generalized_mass = s("generalized_mass", &m.generalized_mass);
+                let cl_eta = s("CL_eta", &m.cl_eta);
+                let cl_etadot = s("CL_etadot", &m.cl_etadot);
+                let cm_eta = s("CM_eta", &m.cm_eta);
+                let cm_etadot = s("CM_etadot", &m.cm_etadot);
+                let cq_alpha = s("CQ_alpha", &m.cq_alpha);
+                let cq_q = s("CQ_q", &m.cq_q);
+                let mut arr = |field: &str, v: &[T]| -> Vec<U> {
+                    v.iter()
+                        .enumerate()
+                        .map(|(j, x)| f(&format!("modes[{i}].{field}[{j}]"), x))
+                        .collect()
+                };
+                let cq_eta = arr("CQ_eta", &m.cq_eta);
+                let cq_etadot = arr("CQ_etadot", &m.cq_etadot);
+                let cq_delta = arr("CQ_delta", &m.cq_delta);
+                let pitch_slope = m
+                    .pitch_slope
+                    .as_ref()
+                    .map(|p| f(&format!("modes[{i}].pitch_slope"), p));
+                Mode {
+                    name: m.name.clone(),
+                    frequency_hz,
+                    damping,
+                    generalized_mass,
+                    cl_eta,
+                    cl_etadot,
+                    cm_eta,
+                    cm_etadot,
+                    cq_alpha,
+                    cq_q,
+                    cq_eta,
+                    cq_etadot,
+                    cq_delta,
+                    pitch_slope,
+                }
+            })
+            .collect();
+        Vehicle {
+            name: self.name.clone(),
+            units: self.units,
+            elastic_rates: self.elastic_rates,
+            reference,
+            mass,
+            flight,
+            rigid,
+            controls,
+            modes,
+        }
+    }
+
+    /// Number of elastic modes.
+    pub fn n_modes(&self) -> usize {
+        self.modes.len()
+    }
+    /// Number of control inputs.
+    pub fn n_controls(&self) -> usize {
+        self.controls.len()
+    }
+    /// Index of a control by name (or by 1-based number `"3"`).
+    pub fn control_index(&self, name: &str) -> Option<usize> {
+        self.controls
+            .iter()
+            .position(|c| c.name == name)
+            .or_else(|| match name.parse::<usize>() {
+                Ok(k) if k >= 1 && k <= self.controls.len() => Some(k - 1),
+                _ => None,
+            })
+    }
+}
+
+impl Vehicle<f64> {
+    /// The parameter registry: every differentiable number with its name,
+    /// value and unit, in a stable order.
+    pub fn params(&self) -> Vec<Param> {
+        let units = self.units;
+        let mut out = Vec::new();
+        self.map_named(&mut |name, v| {
+            out.push(Param {
+                name: name.to_string(),
+                value: *v,
+                unit: param_unit(name, units, self.elastic_rates),
+            });
+        });
+        out
+    }
+
+    /// Lift to scalar type `T`, each parameter through `seed(index, name,
+    /// value)` where `index` is its position in [`Vehicle::params`].
+    pub fn lift<T: Scalar>(&self, seed: &mut impl FnMut(usize, &str, f64) -> T) -> Vehicle<T> {
+        let mut k = 0;
+        self.map_named(&mut |name, v| {
+            let t = seed(k, name, *v);
+            k += 1;
+            t
+        })
+    }
+
+    /// Lift to `T` with no derivative parts.
+    pub fn constant<T: Scalar>(&self) -> Vehicle<T> {
+        self.map_named(&mut |_, v| T::cst(*v))
+    }
+
+    /// A copy with one named parameter replaced; `None` if no such name.
+    pub fn with_param(&self, name: &str, value: f64) -> Option<Vehicle<f64>> {
+        let mut found = false;
+        let v = self.map_named(&mut |n, v| {
+            if n == name {
+                found = true;
+                value
+            } else {
+                *v
+            }
+        });
+        found.then_some(v)
+    }
+
+    /// Value of one named parameter.
+    pub fn param(&self, name: &str) -> Option<f64> {
+        self.params()
+            .into_iter()
+            .find(|p| p.name == name)
+            .map(|p| p.value)
+    }
+}
+
+impl<T: Scalar> Vehicle<T> {
+    /// Vehicle mass.
+    pub fn mass(&self) -> T {
+        match &self.mass.mass {
+            MassSpec::Mass(m) => m.clone(),
+            MassSpec::Weight(w) => w.clone() / self.units.gravity(),
+        }
+    }
+    /// Vehicle weight.
+    pub fn weight(&self) -> T {
+        match &self.mass.mass {
+            MassSpec::Mass(m) => m.clone() * self.units.gravity(),
+            MassSpec::Weight(w) => w.clone(),
+        }
+    }
+    /// Air density at the flight condition.
+    pub fn density(&self) -> T {
+        match &self.flight.air {
+            Air::Density(d) => d.clone(),
+            Air::Altitude(h) => atmosphere::density(
+                h.clone(),
+                self.units.length_to_m(),
+                self.units.density_from_si(),
+            ),
+        }
+    }
+    /// The same vehicle at another speed (the derivatives held constant).
+    pub fn at_speed(&self, speed: T) -> Vehicle<T> {
+        let mut v = self.clone();
+        v.flight.speed = speed;
+        v
+    }
+}
+
+/// The unit of a registry parameter, from its name.
+pub fn param_unit(name: &str, units: Units, rates: RateConvention) -> String {
+    let field = name.rsplit('.').next().unwrap_or(name);
+    let field = field.split('[').next().unwrap_or(field);
+    let rate_unit = || match rates {
+        RateConvention::PerV => "per (rate/V)".to_string(),
+        RateConvention::PerQhat => "per (rate cbar/2V)".to_string(),
+    };
+    match field {
+        "area" => units.area().into(),
+        "chord" | "span" | "altitude" => units.length().into(),
+        "weight" => units.force().into(),
+        "mass" => units.mass().into(),
+        "iyy" | "generalized_mass" => units.inertia().into(),
+        "speed" => units.speed().into(),
+        "density" => units.density().into(),
+        "frequency_hz" => "Hz".into(),
+        "damping" => "-".into(),
+        "CL_q" | "CM_q" | "CD_q" => "per (q cbar/2V)".into(),
+        "CL_etadot" | "CM_etadot" | "CQ_etadot" | "CQ_q" => rate_unit(),
+        "pitch_slope" => "rad per unit eta".into(),
+        "CL" | "CD" | "CM" | "CQ_delta" | "CL_alpha" | "CM_alpha" | "CD_alpha" | "CQ_alpha" => {
+            "per rad".into()
+        }
+        "CL_eta" | "CM_eta" | "CQ_eta" => "per unit eta".into(),
+        _ => "-".into(),
+    }
+}
