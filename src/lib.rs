@@ -3,11 +3,26 @@
 //! 2018-3425), with every output differentiable in every input.
 //!
 //! Layers (each depends only on those above it):
-//! [`scalar`] → [`vehicle`] → [`model`] → [`linalg`] → [`analysis`].
+//! [`scalar`] → [`vehicle`] → [`model`] → [`linalg`] → [`analysis`] → [`study`].
+//!
+//! ```
+//! use flexdyn::model::{assemble, ModelKind};
+//! let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+//! let elastic = assemble(&v, ModelKind::Elastic)?;
+//! let modal = flexdyn::analysis::modes(&elastic)?;
+//! let sp = modal.pole("short_period").expect("identified");
+//! assert!((sp.wn - 13.94).abs() < 0.3); // paper Table 5: [13.94, 0.68]
+//! # Ok::<(), flexdyn::Error>(())
+//! ```
+pub mod analysis;
+pub mod cli;
+pub mod error;
 pub mod linalg;
 pub mod model;
 pub mod scalar;
+pub mod study;
 pub mod vehicle;
 
+pub use error::Error;
 pub use scalar::Scalar;
 pub use vehicle::Vehicle;

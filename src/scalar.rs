@@ -42,7 +42,7 @@ mod tests {
         let d = square_plus(Dual64::from(3.0).derivative());
         assert_eq!(d.re, 10.0);
         assert_eq!(d.eps, 6.0);
-        assert_eq!(d.re(), 10.0);
+        assert_eq!(num_dual::DualStruct::re(&d), 10.0);
         let _ = d.powi(2);
     }
 }

@@ -92,7 +92,7 @@ mod tests {
         let above = isa_si(H_TROPOPAUSE + 1e-6).2;
         assert!((below - above).abs() < 1e-9);
         let d = isa_si(num_dual::Dual64::from(3000.0).derivative()).2;
-        let h = 1e-3;
+        let h = 0.1;
         let fd = (isa_si(3000.0 + h).2 - isa_si(3000.0 - h).2) / (2.0 * h);
         assert!(
             (d.eps - fd).abs() < 1e-9 * fd.abs().max(1e-6),

@@ -1,0 +1,299 @@
+//! Poles, natural frequency and damping, and mode identification.
+//!
+//! **Identification criterion.** For eigenvalue `i` with right eigenvector
+//! `v_i` and left eigenvector `w_i` (`w_i v_i = 1`), the participation of
+//! state `k` is `p_ki = |w_ik v_ki|` (Perez-Arriaga, Verghese and Schweppe's
+//! participation factors: dimensionless and independent of state scaling),
+//! normalized to sum to one. States are grouped as
+//! - `phugoid`: `u`, `theta`;
+//! - `short_period`: `alpha`, `q`;
+//! - `aeroelastic_k`: `eta_k`, `etadot_k`.
+//!
+//! Each group holds two states, so it takes one complex pair or two real
+//! poles. Poles (one per conjugate pair) are assigned greedily: all (pole,
+//! group) pairs sorted by group participation, largest first, each pole to the
+//! first group that still has room. A group that receives two real poles
+//! names them `<group>_a` (slower) and `<group>_b`. The winning participation
+//! is reported as the identification's confidence.
+
+use crate::linalg::{eigen, Eigen, LinalgError};
+use crate::model::StateSpace;
+use nalgebra::Complex;
+use serde::Serialize;
+
+/// Oscillatory (complex pair, reported once with `Im > 0`) or real.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PoleKind {
+    Oscillatory,
+    Real,
+}
+
+/// One pole of a model, identified with a mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct Pole {
+    /// `phugoid`, `short_period`, `aeroelastic_1`, ...
+    pub mode: String,
+    pub kind: PoleKind,
+    pub re: f64,
+    pub im: f64,
+    /// Natural frequency `|lambda|`, rad/s.
+    pub wn: f64,
+    /// Damping ratio `-Re(lambda) / |lambda|`.
+    pub zeta: f64,
+    /// Damped frequency `Im(lambda) / 2 pi`, Hz.
+    pub frequency_hz: f64,
+    /// Participation of the identifying state group (0..1).
+    pub confidence: f64,
+    /// Participation of every state group, largest first.
+    pub participation: Vec<Participation>,
+    /// Index of this eigenvalue in [`Modal::eigen`].
+    #[serde(skip)]
+    pub index: usize,
+}
+
+impl Pole {
+    pub fn lambda(&self) -> Complex<f64> {
+        Complex::new(self.re, self.im)
+    }
+    /// The paper's `[omega, zeta]` notation.
+    pub fn bracket(&self) -> String {
+        match self.kind {
+            PoleKind::Oscillatory => format!("[{:.2}, {:.3}]", self.wn, self.zeta),
+            PoleKind::Real => format!("({:.3})", self.re),
+        }
+    }
+}
+
+/// Participation of one state group in a pole.
+#[derive(Debug, Clone, Serialize)]
+pub struct Participation {
+    pub group: String,
+    pub value: f64,
+}
+
+/// Eigen-decomposition of a model with its identified poles.
+#[derive(Debug, Clone)]
+pub struct Modal {
+    pub eigen: Eigen,
+    /// One entry per conjugate pair or real pole, sorted by mode name order
+    /// (phugoid, short period, aeroelastic 1..n), then frequency.
+    pub poles: Vec<Pole>,
+}
+
+impl Modal {
+    pub fn pole(&self, mode: &str) -> Option<&Pole> {
+        self.poles.iter().find(|p| p.mode == mode)
+    }
+}
+
+/// State groups of a model, from its state names.
+fn groups(states: &[String]) -> Vec<(String, Vec<usize>)> {
+    let idx = |n: &str| states.iter().position(|s| s == n);
+    let mut g = Vec::new();
+    let pair = |a: &str, b: &str| [idx(a), idx(b)].into_iter().flatten().collect::<Vec<_>>();
+    g.push(("phugoid".to_string(), pair("u", "theta")));
+    g.push(("short_period".to_string(), pair("alpha", "q")));
+    let mut k = 1;
+    while let Some(e) = idx(&format!("eta_{k}")) {
+        let mut members = vec![e];
+        members.extend(idx(&format!("etadot_{k}")));
+        g.push((format!("aeroelastic_{k}"), members));
+        k += 1;
+    }
+    g
+}
+
+/// Poles of a model and their identification (see the module docs).
+pub fn modes(model: &StateSpace<f64>) -> Result<Modal, LinalgError> {
+    let e = eigen(&model.a)?;
+    let poles = identify(&e, &model.states);
+    Ok(Modal { eigen: e, poles })
+}
+
+/// Identify the poles of a decomposition (see the module docs).
+pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
+    let n = e.len();
+    let groups = groups(states);
+    // One representative per conjugate pair (Im > 0) and every real pole.
+    let scale = e.values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    let is_real = |z: &Complex<f64>| z.im.abs() <= 1e-12 * scale;
+    let reps: Vec<usize> = (0..n)
+        .filter(|&i| is_real(&e.values[i]) || e.values[i].im > 0.0)
+        .collect();
+    let part: Vec<Vec<f64>> = reps
+        .iter()
+        .map(|&i| {
+            let p: Vec<f64> = (0..n)
+                .map(|k| (e.left[(i, k)] * e.right[(k, i)]).norm())
+                .collect();
+            let total: f64 = p.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+            groups
+                .iter()
+                .map(|(_, m)| m.iter().map(|&k| p[k]).sum::<f64>() / total)
+                .collect()
+        })
+        .collect();
+    // Greedy assignment with capacity 2 per group.
+    let mut cands: Vec<(f64, usize, usize)> = Vec::new();
+    for (r, ps) in part.iter().enumerate() {
+        for (g, &p) in ps.iter().enumerate() {
+            cands.push((p, r, g));
+        }
+    }
+    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut room: Vec<usize> = groups.iter().map(|(_, m)| m.len()).collect();
+    let mut assigned: Vec<Option<usize>> = vec![None; reps.len()];
+    for &(_, r, g) in &cands {
+        let dim = if is_real(&e.values[reps[r]]) { 1 } else { 2 };
+        if assigned[r].is_none() && room[g] >= dim {
+            assigned[r] = Some(g);
+            room[g] -= dim;
+        }
+    }
+    // Anything left (capacity fragmented): the group it participates in most.
+    for (r, a) in assigned.iter_mut().enumerate() {
+        if a.is_none() {
+            let best = part[r]
+                .iter()
+                .enumerate()
+                .max_by(|x, y| x.1.total_cmp(y.1))
+                .map(|(g, _)| g)
+                .unwrap_or(0);
+            *a = Some(best);
+        }
+    }
+    let mut poles: Vec<Pole> = reps
+        .iter()
+        .enumerate()
+        .map(|(r, &i)| {
+            let z = e.values[i];
+            let g = assigned[r].unwrap_or(0);
+            let wn = z.norm();
+            let mut participation: Vec<Participation> = groups
+                .iter()
+                .zip(&part[r])
+                .map(|((name, _), &p)| Participation {
+                    group: name.clone(),
+                    value: p,
+                })
+                .collect();
+            participation.sort_by(|a, b| b.value.total_cmp(&a.value));
+            Pole {
+                mode: groups.get(g).map(|x| x.0.clone()).unwrap_or_default(),
+                kind: if is_real(&z) {
+                    PoleKind::Real
+                } else {
+                    PoleKind::Oscillatory
+                },
+                re: z.re,
+                im: if is_real(&z) { 0.0 } else { z.im },
+                wn,
+                zeta: if wn > 0.0 { -z.re / wn } else { 0.0 },
+                frequency_hz: if is_real(&z) {
+                    0.0
+                } else {
+                    z.im / (2.0 * std::f64::consts::PI)
+                },
+                confidence: part[r][g],
+                participation,
+                index: i,
+            }
+        })
+        .collect();
+    // Name duplicates within a group (two real poles): _a (slower), _b.
+    let order = |m: &str| {
+        groups
+            .iter()
+            .position(|(n, _)| n == m)
+            .unwrap_or(usize::MAX)
+    };
+    poles.sort_by(|a, b| {
+        order(&a.mode)
+            .cmp(&order(&b.mode))
+            .then(a.wn.total_cmp(&b.wn))
+    });
+    let mut k = 0;
+    while k < poles.len() {
+        let same = poles[k..]
+            .iter()
+            .take_while(|p| p.mode == poles[k].mode)
+            .count();
+        if same > 1 {
+            for (j, p) in poles[k..k + same].iter_mut().enumerate() {
+                let suffix = (b'a' + j as u8) as char;
+                p.mode = format!("{}_{suffix}", p.mode);
+            }
+        }
+        k += same;
+    }
+    poles
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    fn names(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn decoupled_blocks_are_named_by_their_states() {
+        // u/theta block slow oscillation, alpha/q block fast, eta_1 block faster
+        let mut a = DMatrix::<f64>::zeros(6, 6);
+        let states = names(&["u", "alpha", "theta", "q", "eta_1", "etadot_1"]);
+        // phugoid: u' = -0.01 u - 32 theta, theta' = 0.005 u
+        a[(0, 0)] = -0.01;
+        a[(0, 2)] = -32.0;
+        a[(2, 0)] = 0.005;
+        // short period: alpha' = -2 alpha + q, q' = -50 alpha - 3 q
+        a[(1, 1)] = -2.0;
+        a[(1, 3)] = 1.0;
+        a[(3, 1)] = -50.0;
+        a[(3, 3)] = -3.0;
+        // mode: eta'' = -900 eta - 1.2 etadot
+        a[(4, 5)] = 1.0;
+        a[(5, 4)] = -900.0;
+        a[(5, 5)] = -1.2;
+        let e = eigen(&a).unwrap();
+        let p = identify(&e, &states);
+        assert_eq!(p.len(), 3);
+        assert_eq!(p[0].mode, "phugoid");
+        assert!((p[0].wn - (32.0f64 * 0.005).sqrt()).abs() < 1e-3);
+        assert_eq!(p[1].mode, "short_period");
+        assert!((p[1].wn - 56.0f64.sqrt()).abs() < 1e-9);
+        assert_eq!(p[2].mode, "aeroelastic_1");
+        assert!((p[2].wn - 30.0).abs() < 1e-9);
+        assert!((p[2].zeta - 0.02).abs() < 1e-9);
+        for x in &p {
+            assert!(x.confidence > 0.999, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn two_real_poles_in_one_group_are_suffixed() {
+        let states = names(&["u", "alpha", "theta", "q"]);
+        let mut a = DMatrix::<f64>::zeros(4, 4);
+        a[(0, 0)] = -0.01;
+        a[(0, 2)] = -32.0;
+        a[(2, 0)] = 0.005;
+        // overdamped short period: real poles -1 and -10
+        a[(1, 1)] = -1.0;
+        a[(3, 3)] = -10.0;
+        a[(1, 3)] = 0.5;
+        let e = eigen(&a).unwrap();
+        let p = identify(&e, &states);
+        let sp: Vec<&Pole> = p
+            .iter()
+            .filter(|x| x.mode.starts_with("short_period"))
+            .collect();
+        assert_eq!(sp.len(), 2);
+        assert_eq!(sp[0].mode, "short_period_a");
+        assert_eq!(sp[1].mode, "short_period_b");
+        assert!((sp[0].re + 1.0).abs() < 1e-12 && (sp[1].re + 10.0).abs() < 1e-12);
+        assert_eq!(sp[0].kind, PoleKind::Real);
+        assert_eq!(sp[0].zeta, 1.0);
+    }
+}

@@ -1,0 +1,353 @@
+//! Study files and their runner: `flexdyn run STUDY` reads a study (TOML),
+//! runs each analysis section it has, and writes `out/<study>/report.md` and
+//! `out/<study>/results.json`.
+
+pub mod analyze;
+pub mod table;
+
+pub use analyze::{analyze, AnalyzeDoc};
+pub use table::Table;
+
+use crate::model::ModelKind;
+use crate::vehicle::file::{check_keys, deserialize_tree, format_of, parse_tree, Section};
+use crate::vehicle::{InputError, Vehicle};
+use crate::Error;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A study file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// Short name, used for the output folder.
+    pub name: String,
+    /// Report title.
+    pub title: Option<String>,
+    /// Free text placed under the title.
+    pub description: Option<String>,
+    /// Aircraft file, relative to the study file.
+    pub aircraft: PathBuf,
+    pub analyze: Option<AnalyzeSpec>,
+}
+
+/// `[analyze]`: which models, speed overrides, and paper values to compare.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalyzeSpec {
+    #[serde(default = "all_models")]
+    pub models: Vec<String>,
+    /// Speed per model kind (file units), e.g. `speed = { rigid = 93.2 }`.
+    #[serde(default)]
+    pub speed: BTreeMap<String, f64>,
+    /// Paper poles to compare with.
+    #[serde(default)]
+    pub paper: Vec<PaperPole>,
+    /// Paper derivatives to compare with.
+    #[serde(default)]
+    pub paper_derivatives: Vec<PaperDerivative>,
+}
+
+fn all_models() -> Vec<String> {
+    vec!["rigid".into(), "elastic".into(), "sea".into()]
+}
+
+/// A pole printed in the paper.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperPole {
+    pub model: String,
+    pub mode: String,
+    pub wn: f64,
+    pub zeta: f64,
+    pub source: String,
+}
+
+/// A derivative printed in the paper, e.g. `name = "CL_alpha"` or
+/// `name = "CM_delta_4"` (control name) for the SEA or rigid model.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperDerivative {
+    pub model: String,
+    pub name: String,
+    pub value: f64,
+    pub source: String,
+}
+
+const PAPER_POLE: Section = Section {
+    keys: &["model", "mode", "wn", "zeta", "source"],
+    children: &[],
+};
+const PAPER_DERIV: Section = Section {
+    keys: &["model", "name", "value", "source"],
+    children: &[],
+};
+const ANALYZE: Section = Section {
+    keys: &["models", "speed", "paper", "paper_derivatives"],
+    children: &[("paper", &PAPER_POLE), ("paper_derivatives", &PAPER_DERIV)],
+};
+const STUDY: Section = Section {
+    keys: &["name", "title", "description", "aircraft", "analyze"],
+    children: &[("analyze", &ANALYZE)],
+};
+
+/// A study with its aircraft loaded.
+#[derive(Debug, Clone)]
+pub struct LoadedStudy {
+    pub study: Study,
+    pub path: PathBuf,
+    pub vehicle: Vehicle<f64>,
+}
+
+/// Parse a model-kind list (`rigid`, `elastic`, `sea`, `all`).
+pub fn parse_kinds(list: &[String]) -> Result<Vec<ModelKind>, Error> {
+    let mut out = Vec::new();
+    for s in list {
+        if s == "all" {
+            out.extend(ModelKind::ALL);
+        } else {
+            out.push(
+                ModelKind::parse(s)
+                    .ok_or_else(|| crate::model::ModelError::UnknownKind(s.clone()))?,
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// Read a study file and its aircraft.
+pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
+    let path = path.as_ref();
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| InputError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let (tree, _) = parse_tree(&file, &text, format_of(path))?;
+    check_keys(&file, &tree, &STUDY, "")?;
+    let study: Study = deserialize_tree(&file, tree)?;
+    let aircraft = path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&study.aircraft);
+    let vehicle = crate::vehicle::load(&aircraft)?;
+    if let Some(a) = &study.analyze {
+        for (k, s) in &a.speed {
+            if ModelKind::parse(k).is_none() {
+                return Err(InputError::Field {
+                    file,
+                    path: format!("analyze.speed.{k}"),
+                    message: "expected a model kind: rigid, elastic or sea".into(),
+                }
+                .into());
+            }
+            if !(s.is_finite() && *s > 0.0) {
+                return Err(InputError::Field {
+                    file,
+                    path: format!("analyze.speed.{k}"),
+                    message: format!("expected a positive speed, found {s}"),
+                }
+                .into());
+            }
+        }
+        parse_kinds(&a.models).map_err(|e| InputError::Field {
+            file: file.clone(),
+            path: "analyze.models".into(),
+            message: e.to_string(),
+        })?;
+    }
+    Ok(LoadedStudy {
+        study,
+        path: path.to_path_buf(),
+        vehicle,
+    })
+}
+
+/// Everything a study produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct StudyResults {
+    pub study: String,
+    pub aircraft: String,
+    pub units: analyze::UnitsDoc,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub analyze: Option<AnalyzeDoc>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub paper_comparison: Vec<Comparison>,
+}
+
+/// One paper value next to flexdyn's.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    pub model: String,
+    pub quantity: String,
+    pub paper: f64,
+    pub flexdyn: f64,
+    pub source: String,
+}
+
+/// Run every section of a study; returns the results and the Markdown report.
+pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
+    let v = &s.vehicle;
+    let mut md = String::new();
+    let title = s
+        .study
+        .title
+        .clone()
+        .unwrap_or_else(|| format!("{} study", s.study.name));
+    md.push_str(&format!("# {title}\n\n"));
+    if let Some(d) = &s.study.description {
+        md.push_str(d.trim());
+        md.push_str("\n\n");
+    }
+    md.push_str(&format!(
+        "Aircraft file: `{}` ({} modes, {} controls, units `{}`). Generated by flexdyn {}.\n\n",
+        s.study.aircraft.display(),
+        v.n_modes(),
+        v.n_controls(),
+        v.units.name(),
+        env!("CARGO_PKG_VERSION")
+    ));
+    let mut results = StudyResults {
+        study: s.study.name.clone(),
+        aircraft: v.name.clone(),
+        units: analyze::UnitsDoc::of(v),
+        analyze: None,
+        paper_comparison: vec![],
+    };
+    if let Some(spec) = &s.study.analyze {
+        let kinds = parse_kinds(&spec.models)?;
+        let doc = analyze(v, &kinds, |k| spec.speed.get(k.name()).copied())?;
+        md.push_str("## Poles\n\n`[omega (rad/s), zeta]`; real poles as `(s)` in 1/s.\n\n");
+        md.push_str(&doc.poles_table().to_markdown());
+        md.push_str("\n\n");
+        if let Some(t) = doc.derivatives_table() {
+            md.push_str("## Rigid and static-elastically adjusted derivatives (/rad)\n\n");
+            md.push_str(&t.to_markdown());
+            md.push_str("\n\n");
+        }
+        let cmp = compare(&doc, spec);
+        if !cmp.is_empty() {
+            md.push_str("## Against the paper\n\n");
+            md.push_str(&comparison_table(&cmp).to_markdown());
+            md.push_str("\n\n");
+        }
+        results.paper_comparison = cmp;
+        results.analyze = Some(doc);
+    }
+    Ok((results, md))
+}
+
+fn compare(doc: &AnalyzeDoc, spec: &AnalyzeSpec) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for p in &spec.paper {
+        let Some(m) = doc.models.iter().find(|m| m.kind.name() == p.model) else {
+            continue;
+        };
+        let Some(pole) = m.poles.iter().find(|x| x.mode == p.mode) else {
+            continue;
+        };
+        out.push(Comparison {
+            model: p.model.clone(),
+            quantity: format!("{}.wn", p.mode),
+            paper: p.wn,
+            flexdyn: pole.wn,
+            source: p.source.clone(),
+        });
+        out.push(Comparison {
+            model: p.model.clone(),
+            quantity: format!("{}.zeta", p.mode),
+            paper: p.zeta,
+            flexdyn: pole.zeta,
+            source: p.source.clone(),
+        });
+    }
+    for p in &spec.paper_derivatives {
+        let Some(d) = doc
+            .models
+            .iter()
+            .find(|m| m.kind.name() == p.model)
+            .and_then(|m| m.derivatives.as_ref())
+        else {
+            continue;
+        };
+        let value = match p.name.as_str() {
+            "CL_alpha" => Some(d.CL_alpha),
+            "CL_q" => Some(d.CL_q),
+            "CM_alpha" => Some(d.CM_alpha),
+            "CM_q" => Some(d.CM_q),
+            other => other
+                .strip_prefix("CL_")
+                .and_then(|c| d.controls.iter().find(|x| x.name == c).map(|x| x.CL))
+                .or_else(|| {
+                    other
+                        .strip_prefix("CM_")
+                        .and_then(|c| d.controls.iter().find(|x| x.name == c).map(|x| x.CM))
+                }),
+        };
+        if let Some(value) = value {
+            out.push(Comparison {
+                model: p.model.clone(),
+                quantity: p.name.clone(),
+                paper: p.value,
+                flexdyn: value,
+                source: p.source.clone(),
+            });
+        }
+    }
+    out
+}
+
+/// Paper vs flexdyn, with the difference.
+pub fn comparison_table(cmp: &[Comparison]) -> Table {
+    let header = [
+        "Model",
+        "Quantity",
+        "Paper",
+        "flexdyn",
+        "Difference",
+        "Source",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let rows = cmp
+        .iter()
+        .map(|c| {
+            let diff = if c.quantity.ends_with(".zeta") {
+                format!("{:+.3}", c.flexdyn - c.paper)
+            } else {
+                format!(
+                    "{:+.1} %",
+                    100.0 * (c.flexdyn - c.paper) / c.paper.abs().max(1e-12)
+                )
+            };
+            vec![
+                c.model.clone(),
+                c.quantity.clone(),
+                format!("{}", c.paper),
+                format!("{:.4}", c.flexdyn),
+                diff,
+                c.source.clone(),
+            ]
+        })
+        .collect();
+    Table { header, rows }
+}
+
+/// Write the report and results of a study into `dir`.
+pub fn write_outputs(dir: &Path, results: &StudyResults, report: &str) -> Result<(), Error> {
+    let werr = |p: &Path, e: std::io::Error| Error::Write {
+        path: p.display().to_string(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| werr(dir, e))?;
+    let rp = dir.join("report.md");
+    std::fs::write(&rp, report).map_err(|e| werr(&rp, e))?;
+    let jp = dir.join("results.json");
+    let json = serde_json::to_string_pretty(results).map_err(|e| Error::Write {
+        path: jp.display().to_string(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&jp, json).map_err(|e| werr(&jp, e))?;
+    Ok(())
+}
