@@ -16,7 +16,7 @@ use thiserror::Error;
 pub enum ModelError {
     #[error(
         "singular residualization: the static-elastic stiffness A_eta (paper Eq. 30) is singular \
-         (reciprocal condition {rcond:.3e}) at V = {speed}: the flight condition is at or near \
+         (smallest singular value / largest omega^2 = {rcond:.3e}) at V = {speed}: the flight condition is at or near \
          static divergence, so the SEA model does not exist there"
     )]
     SingularResidualization { rcond: f64, speed: f64 },
@@ -233,14 +233,16 @@ fn elastic_outputs<T: Scalar>(veh: &Vehicle<T>) -> (DMatrix<T>, Vec<String>) {
 
 /// The static-elastically adjusted model: residualize `eta` with
 /// `etadot = etaddot = 0` (paper Eqs. 28-41).
+///
+/// `full` must be the elastic model of `veh`.
 pub fn residualize<T: Scalar>(
+    veh: &Vehicle<T>,
     full: &StateSpace<T>,
-    n_modes: usize,
 ) -> Result<StateSpace<T>, ModelError> {
-    if n_modes == 0 {
+    let n = veh.n_modes();
+    if n == 0 {
         return Err(ModelError::NoModes);
     }
-    let n = n_modes;
     let (eta, etadot) = (4, 4 + n);
     let a = &full.a;
     let a_r = a.view((0, 0), (4, 4)).clone_owned();
@@ -251,9 +253,19 @@ pub fn residualize<T: Scalar>(
     let b_e = full.b.rows(etadot, n).clone_owned();
     let c_r = full.c.columns(0, 4).clone_owned();
     let c_eta = full.c.columns(eta, n).clone_owned();
-    // Conditioning check on the f64 part (Eq. 30 needs A_eta^-1).
-    let rcond = reciprocal_condition(&a_eta.map(|x| x.re()));
-    if !(rcond > 1e-12) {
+    // Conditioning check on the f64 part (Eq. 30 needs A_eta^-1): smallest
+    // singular value of A_eta relative to the largest structural stiffness
+    // omega_i^2 (the diagonal of A_eta without aerodynamics).
+    let a_eta0 = a_eta.map(|x| x.re());
+    let stiffness = veh
+        .modes
+        .iter()
+        .map(|m| (2.0 * PI * m.frequency_hz.re()).powi(2))
+        .fold(0.0, f64::max);
+    let rcond = relative_min_singular_value(&a_eta0, stiffness);
+    // 1e-10: far above round-off (1e-16) and far below any physical
+    // flight condition away from divergence.
+    if !(rcond > 1e-10) {
         return Err(ModelError::SingularResidualization {
             rcond,
             speed: full.speed.re(),
@@ -301,28 +313,24 @@ pub fn assemble<T: Scalar>(veh: &Vehicle<T>, kind: ModelKind) -> Result<StateSpa
     match kind {
         ModelKind::Rigid => Ok(rigid(veh)),
         ModelKind::Elastic => Ok(elastic(veh)),
-        ModelKind::Sea => residualize(&elastic(veh), veh.n_modes()),
+        ModelKind::Sea => residualize(veh, &elastic(veh)),
     }
 }
 
-/// 1-norm reciprocal condition number via an explicit inverse (the matrices
-/// here are small: n modes).
-pub(crate) fn reciprocal_condition(m: &DMatrix<f64>) -> f64 {
-    let norm1 = |x: &DMatrix<f64>| {
-        (0..x.ncols())
-            .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
-    match m.clone().try_inverse() {
-        Some(inv) if inv.iter().all(|x| x.is_finite()) => {
-            let r = 1.0 / (norm1(m) * norm1(&inv));
-            if r.is_finite() {
-                r
-            } else {
-                0.0
-            }
-        }
-        _ => 0.0,
+/// Smallest singular value of `m` relative to `scale` (or to its largest
+/// singular value when `scale` is zero); 0 for a non-finite matrix.
+pub(crate) fn relative_min_singular_value(m: &DMatrix<f64>, scale: f64) -> f64 {
+    if m.iter().any(|x| !x.is_finite()) {
+        return 0.0;
+    }
+    let sv = m.clone().svd(false, false).singular_values;
+    let smax = sv.iter().copied().fold(0.0, f64::max);
+    let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+    let s = if scale > 0.0 { scale.max(smax) } else { smax };
+    if s > 0.0 {
+        smin / s
+    } else {
+        0.0
     }
 }
 

@@ -353,9 +353,11 @@ pub(crate) fn deserialize_tree<D: serde::de::DeserializeOwned>(
                 format!("{path}.{field}")
             };
             "missing (required)".to_string()
-        } else if inner.contains("invalid type: string \"nan\"")
-            || inner.contains("invalid type: string \"inf\"")
-            || inner.contains("invalid type: string \"-inf\"")
+        } else if inner
+            .strip_prefix("invalid type: string \"")
+            .and_then(|r| r.split('"').next())
+            .and_then(|x| x.parse::<f64>().ok())
+            .is_some_and(|x| !x.is_finite())
         {
             "expected a finite number, found NaN or infinity".to_string()
         } else {
