@@ -19,6 +19,33 @@ pub enum LinalgError {
     Defective { condition: f64 },
     #[error("singular matrix in {what}")]
     Singular { what: String },
+    #[error(
+        "eigenvalue {index} is repeated or nearly repeated: it lies within {separation:.3e} of \
+         eigenvalue {other}, so it has no well-defined derivative"
+    )]
+    RepeatedEigenvalue {
+        index: usize,
+        other: usize,
+        separation: f64,
+    },
+    #[error(
+        "eigenpair {index} is too ill-conditioned to differentiate (derivative condition \
+         estimate {condition:.3e}): the eigenvalue is nearly defective or nearly repeated"
+    )]
+    IllConditionedEigenpair { index: usize, condition: f64 },
+    #[error("eigenpair index {index} is out of range for {len} eigenvalues")]
+    IndexOutOfRange { index: usize, len: usize },
+    #[error("expected a square {expected}x{expected} matrix, got {rows}x{cols}")]
+    DimensionMismatch {
+        expected: usize,
+        rows: usize,
+        cols: usize,
+    },
+    #[error(
+        "the decomposition does not belong to this matrix: eigenpair {index} has relative \
+         residual {residual:.3e}"
+    )]
+    MismatchedDecomposition { index: usize, residual: f64 },
 }
 
 /// Eigenvalues `lambda_i`, right eigenvectors (columns of `right`) and left
