@@ -3,7 +3,7 @@
 //! `f64` is a [`Scalar`], and so is every forward-mode dual number type of
 //! `num-dual` that flexdyn uses for exact derivatives: `Dual64`,
 //! `DualSVec64<N>`, `DualDVec64`, `HyperDual64`, `Dual2_64`. The real (f64)
-//! part of a scalar is read with [`Scalar::re`]; everything else is plain
+//! part of a scalar is read with `x.re()` (from `num_dual::DualStruct`); everything else is plain
 //! arithmetic, so an assembly routine written once yields values and
 //! derivatives alike.
 

@@ -120,7 +120,7 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
     let mut j = 0;
     while j < n {
         let z = values[j];
-        let v = inverse_iteration(&ac, z, scale)?;
+        let v = inverse_iteration(&ac, z, scale, j)?;
         right.set_column(j, &v);
         if z.im != 0.0 && j + 1 < n && (values[j + 1] - z.conj()).norm() <= 1e-8 * scale {
             values[j + 1] = z.conj();
@@ -149,17 +149,22 @@ fn inverse_iteration(
     ac: &DMatrix<Complex<f64>>,
     z: Complex<f64>,
     scale: f64,
+    seed: usize,
 ) -> Result<nalgebra::DVector<Complex<f64>>, LinalgError> {
     let n = ac.nrows();
-    let shift = z + Complex::new(1e-10 * scale, 1e-10 * scale);
+    // Real eigenvalues get a real shift (and so an exactly real eigenvector).
+    let im = if z.im == 0.0 { 0.0 } else { 1e-10 * scale };
+    let shift = z + Complex::new(1e-10 * scale, im);
     let mut m = ac.clone();
     for i in 0..n {
         m[(i, i)] -= shift;
     }
     let lu = m.lu();
-    // a start vector unlikely to be orthogonal to any eigenvector
+    // A start vector unlikely to be orthogonal to any eigenvector, different
+    // for each index `seed`, so that the copies of a semisimple repeated
+    // eigenvalue get independent vectors of its eigenspace.
     let mut x = nalgebra::DVector::<Complex<f64>>::from_fn(n, |i, _| {
-        Complex::new(1.0 + 0.1 * i as f64, 0.3 - 0.05 * i as f64)
+        Complex::new(0.5 + (1.3 * ((i + 1) * (seed + 1)) as f64).cos(), 0.0)
     });
     for _ in 0..2 {
         x = lu.solve(&x).ok_or(LinalgError::Defective {
@@ -187,7 +192,7 @@ fn inverse_iteration(
     let phase = x[kmax] / x[kmax].norm();
     x /= phase;
     let resid = (ac * &x - &x * z).norm();
-    if !(resid <= 1e-8 * scale) {
+    if resid.is_nan() || resid > 1e-8 * scale {
         return Err(LinalgError::NoConvergence);
     }
     Ok(x)

@@ -376,7 +376,7 @@ impl<'a, T: Scalar> Context<'a, T> {
                 cols: eig.right.ncols().max(eig.left.ncols()),
             });
         }
-        let a0 = a.map(|x| Scalar::re(&x));
+        let a0 = a.map(|x| x.re());
         let finite = |z: &Complex<f64>| z.re.is_finite() && z.im.is_finite();
         if a0.iter().any(|x| !x.is_finite())
             || !eig.values.iter().all(finite)

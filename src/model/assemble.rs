@@ -265,7 +265,7 @@ pub fn residualize<T: Scalar>(
     let rcond = relative_min_singular_value(&a_eta0, stiffness);
     // 1e-10: far above round-off (1e-16) and far below any physical
     // flight condition away from divergence.
-    if !(rcond > 1e-10) {
+    if rcond.is_nan() || rcond <= 1e-10 {
         return Err(ModelError::SingularResidualization {
             rcond,
             speed: full.speed.re(),

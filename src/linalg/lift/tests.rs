@@ -548,7 +548,14 @@ fn linalg_lift_nearly_defective_eigenvalue_is_a_typed_error() {
         let d = 2f64.powi(-e);
         let a = near_jordan(d);
         let a0 = a.map(|x| x.re);
-        let eg = eigen(&a0).expect("eigen accepts it");
+        // eigen() itself may already reject the closest cases as defective
+        // (inverse iteration cannot separate eigenvectors ~1e-6 apart in
+        // angle): that is the typed outcome too.
+        let eg = match eigen(&a0) {
+            Ok(eg) => eg,
+            Err(LinalgError::Defective { .. }) if e >= 16 => continue,
+            Err(err) => panic!("2^-{e}: eigen failed: {err}"),
+        };
         let i = nearest(&eg.values, Complex::new(1.0, 0.0));
         let c = pair_conditioning(&a0, &eg, i).expect("valid");
         let strict = lift_pair(&a, &eg, i);
@@ -588,6 +595,9 @@ fn linalg_lift_nearly_defective_eigenvalue_is_a_typed_error() {
                 assert!(*condition > DEFAULT_CONDITION_TOL);
                 assert_eq!(*condition, c.derivative_condition);
             }
+            // at the separation threshold (2^-26 ~ 1.5e-8 vs 1e-8 ||A||) the
+            // f64 eigenvalues may also be reported as repeated: both are typed
+            (25..=26, Err(LinalgError::RepeatedEigenvalue { .. })) => {}
             (_, r) => panic!("2^-{e}: unexpected {r:?}"),
         }
         // The far eigenvalue of a 3x3 extension is unaffected.
