@@ -2,3 +2,4 @@
 pub mod scalar;
 pub use scalar::Scalar;
 pub mod linalg;
+pub mod report;

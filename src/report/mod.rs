@@ -1,0 +1,3 @@
+//! Reporting: charts and other human-facing output.
+
+pub mod plot;
