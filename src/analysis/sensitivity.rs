@@ -1,0 +1,241 @@
+//! Exact first derivatives of modal outputs with respect to registry
+//! parameters.
+//!
+//! The vehicle is lifted to `DualDVec64` with one derivative direction per
+//! chosen parameter ([`Vehicle::lift`]); the model is assembled in duals, so
+//! the dual parts of `A` carry `dA/dp`; each pole's f64 eigenpair is lifted
+//! by the bordered-system iteration of [`crate::linalg::lift`]. No finite
+//! differences anywhere: derivatives are exact to round-off.
+//!
+//! Outputs are named `<mode>.<quantity>` with quantity `re`, `im`, `wn`,
+//! `zeta` or `frequency_hz` (e.g. `short_period.zeta`,
+//! `aeroelastic_1.wn`), or, for the rigid and SEA models, a non-dimensional
+//! derivative `CL_alpha`, `CL_q`, `CM_alpha`, `CM_q`, `CL_<control>`,
+//! `CM_<control>` (paper Tables 6 and 12).
+
+use crate::analysis::modes;
+use crate::linalg::lift_pair;
+use crate::model::{assemble, sea_derivatives, ModelKind};
+use crate::vehicle::Vehicle;
+use crate::{Error, Scalar};
+use nalgebra::{Complex, DMatrix, Dyn, U1};
+use num_dual::DualDVec64;
+use serde::Serialize;
+
+/// Values and exact Jacobian of named outputs with respect to named parameters.
+#[derive(Debug, Clone)]
+pub struct Jacobian {
+    pub outputs: Vec<String>,
+    pub params: Vec<String>,
+    /// Parameter values.
+    pub param_values: Vec<f64>,
+    /// Output values.
+    pub values: Vec<f64>,
+    /// `d output_i / d param_j`.
+    pub jac: DMatrix<f64>,
+}
+
+/// One parameter's effect on one output.
+#[derive(Debug, Clone, Serialize)]
+pub struct SensitivityEntry {
+    pub param: String,
+    /// Parameter value.
+    pub value: f64,
+    /// `dy/dp`.
+    pub derivative: f64,
+    /// `(p / y) dy/dp`: the relative change of y per relative change of p
+    /// (0 when y = 0).
+    pub normalized: f64,
+}
+
+/// All parameters' effects on one output, largest `|normalized|` first
+/// (then largest `|derivative|`).
+#[derive(Debug, Clone, Serialize)]
+pub struct OutputSensitivity {
+    pub name: String,
+    pub value: f64,
+    pub sensitivities: Vec<SensitivityEntry>,
+}
+
+impl Jacobian {
+    /// Per output, the parameters sorted by the size of their normalized
+    /// sensitivity.
+    pub fn ranked(&self) -> Vec<OutputSensitivity> {
+        self.outputs
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let y = self.values[i];
+                let mut s: Vec<SensitivityEntry> = self
+                    .params
+                    .iter()
+                    .enumerate()
+                    .map(|(j, p)| {
+                        let d = self.jac[(i, j)];
+                        let pv = self.param_values[j];
+                        SensitivityEntry {
+                            param: p.clone(),
+                            value: pv,
+                            derivative: d,
+                            normalized: if y != 0.0 { pv / y * d } else { 0.0 },
+                        }
+                    })
+                    .collect();
+                s.sort_by(|a, b| {
+                    b.normalized
+                        .abs()
+                        .total_cmp(&a.normalized.abs())
+                        .then(b.derivative.abs().total_cmp(&a.derivative.abs()))
+                });
+                OutputSensitivity {
+                    name: name.clone(),
+                    value: y,
+                    sensitivities: s,
+                }
+            })
+            .collect()
+    }
+}
+
+/// A pole quantity of a complex eigenvalue, generic in the scalar.
+fn pole_quantity<T: Scalar>(z: &Complex<T>, q: &str) -> Option<T> {
+    let wn = (z.re.clone() * z.re.clone() + z.im.clone() * z.im.clone()).sqrt();
+    Some(match q {
+        "re" => z.re.clone(),
+        "im" => z.im.clone(),
+        "wn" => wn,
+        "zeta" => -z.re.clone() / wn,
+        "frequency_hz" => z.im.clone() / (2.0 * std::f64::consts::PI),
+        _ => return None,
+    })
+}
+
+/// The outputs that [`jacobian`] accepts for this vehicle and model.
+pub fn output_names(v: &Vehicle<f64>, kind: ModelKind) -> Result<Vec<String>, Error> {
+    let m = assemble(v, kind)?;
+    let modal = modes(&m)?;
+    let mut out = Vec::new();
+    for p in &modal.poles {
+        for q in ["re", "im", "wn", "zeta", "frequency_hz"] {
+            out.push(format!("{}.{q}", p.mode));
+        }
+    }
+    if kind != ModelKind::Elastic {
+        out.extend(["CL_alpha", "CL_q", "CM_alpha", "CM_q"].map(String::from));
+        for c in &v.controls {
+            out.push(format!("CL_{}", c.name));
+            out.push(format!("CM_{}", c.name));
+        }
+    }
+    Ok(out)
+}
+
+/// Exact Jacobian of `outputs` with respect to `params` (all registry
+/// parameters when `None`) for one model of a vehicle.
+///
+/// ```
+/// use flexdyn::analysis::sensitivity::jacobian;
+/// use flexdyn::model::ModelKind;
+/// let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+/// let j = jacobian(&v, ModelKind::Elastic, &["short_period.zeta".into()], Some(&["mass.iyy".into()]))?;
+/// // d zeta / d Iyy: a heavier pitch inertia lowers the short-period damping here
+/// assert!(j.jac[(0, 0)] < 0.0);
+/// # Ok::<(), flexdyn::Error>(())
+/// ```
+pub fn jacobian(
+    v: &Vehicle<f64>,
+    kind: ModelKind,
+    outputs: &[String],
+    params: Option<&[String]>,
+) -> Result<Jacobian, Error> {
+    let registry = v.params();
+    let chosen: Vec<usize> = match params {
+        None => (0..registry.len()).collect(),
+        Some(list) => list
+            .iter()
+            .map(|name| {
+                registry.iter().position(|p| &p.name == name).ok_or_else(|| {
+                    Error::usage(format!(
+                        "unknown parameter `{name}` (see `flexdyn params FILE` for the names)"
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    let np = chosen.len();
+    let mut slot = vec![None; registry.len()];
+    for (pos, &k) in chosen.iter().enumerate() {
+        slot[k] = Some(pos);
+    }
+    let vd: Vehicle<DualDVec64> = v.lift(&mut |k, _, x| match slot[k] {
+        Some(pos) => DualDVec64::from_re(x).derivative(np, pos),
+        None => DualDVec64::from_re(x),
+    });
+    let m0 = assemble(v, kind)?;
+    let modal = modes(&m0)?;
+    let md = assemble(&vd, kind)?;
+    let derivs = (kind != ModelKind::Elastic).then(|| sea_derivatives(&vd, &md));
+    let grad = |x: &DualDVec64| -> Vec<f64> {
+        x.eps
+            .clone()
+            .unwrap_generic(Dyn(np), U1)
+            .iter()
+            .copied()
+            .collect()
+    };
+    let mut values = Vec::with_capacity(outputs.len());
+    let mut jac = DMatrix::<f64>::zeros(outputs.len(), np);
+    for (i, name) in outputs.iter().enumerate() {
+        let x: DualDVec64 = if let Some((mode, q)) = name.rsplit_once('.') {
+            let pole = modal.pole(mode).ok_or_else(|| {
+                let known: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
+                Error::usage(format!(
+                    "output `{name}`: no mode `{mode}` in the {} model (modes: {})",
+                    kind.name(),
+                    known.join(", ")
+                ))
+            })?;
+            let lifted = lift_pair(&md.a, &modal.eigen, pole.index)?;
+            pole_quantity(&lifted.value, q).ok_or_else(|| {
+                Error::usage(format!(
+                    "output `{name}`: unknown quantity `{q}` (expected re, im, wn, zeta or frequency_hz)"
+                ))
+            })?
+        } else {
+            let d = derivs.as_ref().ok_or_else(|| {
+                Error::usage(format!(
+                    "output `{name}`: derivative outputs exist for the rigid and SEA models only"
+                ))
+            })?;
+            let key = match name.as_str() {
+                "CL_alpha" | "CL_q" | "CM_alpha" | "CM_q" => name.clone(),
+                other => {
+                    let (coef, control) = other.split_at(other.len().min(3));
+                    let j = v.control_index(control).ok_or_else(|| {
+                        Error::usage(format!(
+                            "output `{name}`: expected CL_alpha, CL_q, CM_alpha, CM_q, CL_<control> or CM_<control>"
+                        ))
+                    })?;
+                    format!("{coef}delta[{j}]")
+                }
+            };
+            d.named()
+                .into_iter()
+                .find(|(n, _)| n == &key)
+                .map(|(_, x)| x)
+                .ok_or_else(|| Error::usage(format!("output `{name}`: unknown derivative")))?
+        };
+        values.push(x.re);
+        let g = grad(&x);
+        for (j, gj) in g.iter().enumerate() {
+            jac[(i, j)] = *gj;
+        }
+    }
+    Ok(Jacobian {
+        outputs: outputs.to_vec(),
+        params: chosen.iter().map(|&k| registry[k].name.clone()).collect(),
+        param_values: chosen.iter().map(|&k| registry[k].value).collect(),
+        values,
+        jac,
+    })
+}
