@@ -19,6 +19,20 @@ pub enum LinalgError {
     Defective { condition: f64 },
     #[error("singular matrix in {what}")]
     Singular { what: String },
+    #[error("invalid input: {what}")]
+    InvalidInput { what: String },
+    #[error("{what}: the result overflows f64")]
+    Overflow { what: String },
+    #[error(
+        "the system is degenerate: its transfer matrix is singular for every s (normal rank \
+         deficient), so its invariant zeros are not isolated"
+    )]
+    Degenerate,
+    #[error(
+        "the zero-pole-gain form does not reproduce the transfer function: gains from different \
+         evaluation points differ by {spread:.3e} (relative); are the poles and zeros those of this system?"
+    )]
+    GainMismatch { spread: f64 },
 }
 
 /// Eigenvalues `lambda_i`, right eigenvectors (columns of `right`) and left
