@@ -154,11 +154,14 @@ pub fn jacobian(
         Some(list) => list
             .iter()
             .map(|name| {
-                registry.iter().position(|p| &p.name == name).ok_or_else(|| {
-                    Error::usage(format!(
-                        "unknown parameter `{name}` (see `flexdyn params FILE` for the names)"
-                    ))
-                })
+                registry
+                    .iter()
+                    .position(|p| &p.name == name)
+                    .ok_or_else(|| {
+                        Error::usage(format!(
+                            "unknown parameter `{name}` (see `flexdyn params FILE` for the names)"
+                        ))
+                    })
             })
             .collect::<Result<_, _>>()?,
     };
