@@ -1,0 +1,140 @@
+//! Exact gradients (DualDVec64 + eigen lift) against central finite
+//! differences of f64 re-analyses, for every registry parameter.
+//!
+//! FD: Richardson-extrapolated central differences, `(4 D(h/2) - D(h)) / 3`
+//! with h = 1e-3 max(|p|, 1e-2): truncation O(h^4) ~ 1e-12. Round-off is the
+//! limit: the eigenvalues of A (||A|| ~ 1e6 from omega_3^2) carry absolute
+//! errors ~ 1e-16 ||A|| ~ 1e-10, which for the slow phugoid divide by h into
+//! ~1e-7 relative. Hence a tolerance of 1e-6 of the output's gradient scale.
+
+use flexdyn::analysis::modes;
+use flexdyn::analysis::sensitivity::jacobian;
+use flexdyn::model::{assemble, sea_derivatives, ModelKind};
+
+fn f64_output(v: &flexdyn::Vehicle<f64>, kind: ModelKind, name: &str) -> f64 {
+    let m = assemble(v, kind).unwrap();
+    if let Some((mode, q)) = name.rsplit_once('.') {
+        let p = modes(&m).unwrap().pole(mode).unwrap().clone();
+        match q {
+            "wn" => p.wn,
+            "zeta" => p.zeta,
+            "re" => p.re,
+            "im" => p.im,
+            _ => unreachable!(),
+        }
+    } else {
+        let d = sea_derivatives(v, &m);
+        match name {
+            "CL_alpha" => d.CL_alpha,
+            "CM_q" => d.CM_q,
+            "CL_delta_4" => d.CL_delta[3],
+            _ => unreachable!(),
+        }
+    }
+}
+
+fn check(file: &str, kind: ModelKind, outputs: &[&str]) {
+    let v =
+        flexdyn::vehicle::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let outs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
+    let j = jacobian(&v, kind, &outs, None).unwrap();
+    assert_eq!(j.params.len(), v.params().len());
+    for (i, out) in outputs.iter().enumerate() {
+        assert!(
+            (j.values[i] - f64_output(&v, kind, out)).abs() < 1e-12 * (1.0 + j.values[i].abs())
+        );
+        // scale of this output's gradient, to judge tiny entries
+        let gscale: f64 = (0..j.params.len())
+            .map(|k| (j.jac[(i, k)] * j.param_values[k].abs().max(1e-2)).abs())
+            .fold(0.0, f64::max);
+        for (k, p) in j.params.iter().enumerate() {
+            let x = j.param_values[k];
+            let h = 1e-3 * x.abs().max(1e-2);
+            let d = |h: f64| {
+                let plus = f64_output(&v.with_param(p, x + h).unwrap(), kind, out);
+                let minus = f64_output(&v.with_param(p, x - h).unwrap(), kind, out);
+                (plus - minus) / (2.0 * h)
+            };
+            let fd = (4.0 * d(h / 2.0) - d(h)) / 3.0;
+            let exact = j.jac[(i, k)];
+            let err = (exact - fd).abs() * x.abs().max(1e-2);
+            assert!(
+                err <= 1e-6 * gscale.max(1e-12) + 1e-7 * (exact * x.abs().max(1e-2)).abs(),
+                "{file} {kind:?} d{out}/d{p}: exact {exact:.9e} vs FD {fd:.9e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn maewing1_elastic_pole_gradients_match_finite_differences() {
+    check(
+        "maewing1.toml",
+        ModelKind::Elastic,
+        &[
+            "short_period.zeta",
+            "short_period.wn",
+            "phugoid.zeta",
+            "aeroelastic_1.wn",
+            "aeroelastic_2.zeta",
+            "aeroelastic_3.re",
+        ],
+    );
+}
+
+#[test]
+fn maewing2_sea_gradients_match_finite_differences() {
+    check(
+        "maewing2.toml",
+        ModelKind::Sea,
+        &[
+            "short_period.zeta",
+            "phugoid.wn",
+            "CL_alpha",
+            "CM_q",
+            "CL_delta_4",
+        ],
+    );
+}
+
+#[test]
+fn rigid_gradient_of_recovered_derivative_is_identity() {
+    // On the rigid model CL_alpha is the input itself: d/d(rigid.CL_alpha) = 1,
+    // everything else 0 (an exact invariant, no FD).
+    let v = flexdyn::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing1.toml"
+    ))
+    .unwrap();
+    let j = jacobian(&v, ModelKind::Rigid, &["CL_alpha".into()], None).unwrap();
+    for (k, p) in j.params.iter().enumerate() {
+        let want = if p == "rigid.CL_alpha" { 1.0 } else { 0.0 };
+        assert!(
+            (j.jac[(0, k)] - want).abs() < 1e-12,
+            "{p}: {}",
+            j.jac[(0, k)]
+        );
+    }
+}
+
+#[test]
+fn unknown_names_are_errors() {
+    let v = flexdyn::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing1.toml"
+    ))
+    .unwrap();
+    let e = jacobian(&v, ModelKind::Elastic, &["dutch_roll.zeta".into()], None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no mode `dutch_roll`"), "{e}");
+    let e = jacobian(
+        &v,
+        ModelKind::Elastic,
+        &["short_period.zeta".into()],
+        Some(&["mass.Iyy".into()]),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("unknown parameter `mass.Iyy`"), "{e}");
+}
