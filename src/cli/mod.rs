@@ -36,6 +36,36 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// List the parameter registry: every differentiable input with value and unit.
+    Params {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Exact derivatives of pole quantities / SEA derivatives w.r.t. every parameter.
+    Sensitivity {
+        file: PathBuf,
+        /// Comma-separated outputs, e.g. short_period.zeta,aeroelastic_1.wn,CL_alpha.
+        #[arg(long)]
+        of: String,
+        /// Model: rigid, elastic or sea.
+        #[arg(long, default_value = "elastic")]
+        model: String,
+        /// Only these parameters (comma-separated registry names); default all.
+        #[arg(long)]
+        params: Option<String>,
+        /// Show the N largest normalized sensitivities per output.
+        #[arg(long, default_value_t = 10)]
+        top: usize,
+        #[arg(long)]
+        json: bool,
+        /// Print CSV (output, param, value, derivative, normalized).
+        #[arg(long)]
+        csv: bool,
+        /// Write a tornado chart (SVG) of the first output's top sensitivities.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Run a study file and write out/<study>/report.md and results.json.
     Run {
         /// Study file (TOML).
@@ -113,6 +143,44 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 Ok(())
             }
         }
+        Command::Params { file, json } => {
+            let v = vehicle::load(&file)?;
+            let params = v.params();
+            if json {
+                let list: Vec<serde_json::Value> = params
+                    .iter()
+                    .map(|p| serde_json::json!({"name": p.name, "value": p.value, "unit": p.unit}))
+                    .collect();
+                print_json(
+                    &serde_json::json!({"aircraft": v.name, "units": v.units.name(), "params": list}),
+                )
+            } else {
+                let t = study::Table {
+                    header: vec!["Parameter".into(), "Value".into(), "Unit".into()],
+                    rows: params
+                        .iter()
+                        .map(|p| vec![p.name.clone(), format!("{}", p.value), p.unit.clone()])
+                        .collect(),
+                };
+                emit(&format!(
+                    "{}: {} parameters\n{}\n",
+                    v.name,
+                    params.len(),
+                    t.to_text()
+                ));
+                Ok(())
+            }
+        }
+        Command::Sensitivity {
+            file,
+            of,
+            model,
+            params,
+            top,
+            json,
+            csv,
+            plot,
+        } => sensitivity(&file, &of, &model, params, top, json, csv, plot),
         Command::Run {
             study: path,
             out,
@@ -135,4 +203,113 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             }
         }
     }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sensitivity(
+    file: &std::path::Path,
+    of: &str,
+    model: &str,
+    params: Option<String>,
+    top: usize,
+    json: bool,
+    csv: bool,
+    plot: Option<PathBuf>,
+) -> Result<(), Error> {
+    let v = vehicle::load(file)?;
+    let kind = ModelKind::parse(model)
+        .ok_or_else(|| crate::model::ModelError::UnknownKind(model.to_string()))?;
+    let outputs: Vec<String> = of
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if outputs.is_empty() {
+        return Err(Error::usage(
+            "--of: give at least one output, e.g. short_period.zeta",
+        ));
+    }
+    let plist: Option<Vec<String>> =
+        params.map(|p| p.split(',').map(|s| s.trim().to_string()).collect());
+    let jac = crate::analysis::sensitivity::jacobian(&v, kind, &outputs, plist.as_deref())?;
+    let ranked = jac.ranked();
+    if let (Some(path), Some(first)) = (&plot, ranked.first()) {
+        let rows: Vec<_> = first.sensitivities.iter().take(top.max(1)).collect();
+        let labels: Vec<String> = rows.iter().map(|e| e.param.clone()).collect();
+        let values: Vec<f64> = rows.iter().map(|e| e.normalized).collect();
+        let title = format!(
+            "{}: normalized sensitivity, {} model",
+            first.name,
+            kind.name()
+        );
+        let axes = crate::report::plot::Axes::new(&title, "(p / y) dy/dp", "parameter");
+        let svg = crate::report::plot::tornado(&axes, &labels, &values)
+            .map_err(|e| Error::usage(format!("plot: {e}")))?;
+        crate::report::plot::write_svg(path, &svg).map_err(|e| Error::Write {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    if json {
+        return print_json(&serde_json::json!({
+            "aircraft": v.name,
+            "model": kind,
+            "units": v.units.name(),
+            "speed": v.flight.speed,
+            "density": v.density(),
+            "outputs": ranked,
+        }));
+    }
+    if csv {
+        let mut rows = Vec::new();
+        for o in &ranked {
+            for e in &o.sensitivities {
+                rows.push(vec![
+                    o.name.clone(),
+                    e.param.clone(),
+                    format!("{}", e.value),
+                    format!("{:e}", e.derivative),
+                    format!("{:e}", e.normalized),
+                ]);
+            }
+        }
+        let header = ["output", "param", "value", "derivative", "normalized"]
+            .map(String::from)
+            .to_vec();
+        emit(&study::Table { header, rows }.to_csv());
+        return Ok(());
+    }
+    let mut s = String::new();
+    for o in &ranked {
+        s.push_str(&format!(
+            "{} = {:.6} ({} model, V = {} {}); top {} of {} parameters by |(p/y) dy/dp|\n",
+            o.name,
+            o.value,
+            kind.name(),
+            v.flight.speed,
+            v.units.speed(),
+            top.min(o.sensitivities.len()),
+            o.sensitivities.len()
+        ));
+        let header = ["Parameter", "Value", "dy/dp", "(p/y) dy/dp"]
+            .map(String::from)
+            .to_vec();
+        let rows = o
+            .sensitivities
+            .iter()
+            .take(top)
+            .map(|e| {
+                vec![
+                    e.param.clone(),
+                    format!("{}", e.value),
+                    format!("{:.4e}", e.derivative),
+                    format!("{:+.4}", e.normalized),
+                ]
+            })
+            .collect();
+        s.push_str(&study::Table { header, rows }.to_text());
+        s.push_str("\n\n");
+    }
+    emit(&s);
+    Ok(())
 }
