@@ -22,6 +22,30 @@ fn bench(c: &mut Criterion) {
             modes(&m).expect("eigen")
         })
     });
+    let outputs: Vec<String> = [
+        "phugoid",
+        "short_period",
+        "aeroelastic_1",
+        "aeroelastic_2",
+        "aeroelastic_3",
+    ]
+    .iter()
+    .flat_map(|m| [format!("{m}.wn"), format!("{m}.zeta")])
+    .collect();
+    c.bench_function(
+        "maewing2 elastic: exact Jacobian, 10 pole outputs x 89 params",
+        |b| {
+            b.iter(|| {
+                flexdyn::analysis::sensitivity::jacobian(
+                    black_box(&v),
+                    ModelKind::Elastic,
+                    &outputs,
+                    None,
+                )
+                .expect("jacobian")
+            })
+        },
+    );
 }
 
 criterion_group!(benches, bench);
