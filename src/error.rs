@@ -11,6 +11,8 @@ pub enum Error {
     Model(#[from] crate::model::ModelError),
     #[error("eigenanalysis failed: {0}")]
     Linalg(#[from] crate::linalg::LinalgError),
+    #[error(transparent)]
+    Flutter(#[from] crate::analysis::flutter::FlutterError),
     #[error("{0}")]
     Usage(String),
     #[error("{path}: cannot write: {message}")]

@@ -1,5 +1,6 @@
 //! Analyses on assembled models: poles and mode identification, and (in
 //! later modules) flutter, responses, transfer functions and residues.
+pub mod flutter;
 pub mod modes;
 
 pub use modes::{identify, modes, Modal, Participation, Pole, PoleKind};

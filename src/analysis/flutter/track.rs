@@ -1,0 +1,310 @@
+//! Mode tracking across speed: every eigenvalue is followed individually
+//! from low to high speed by correlating eigenvectors of neighbouring
+//! speeds, with a unique assignment and adaptive step refinement.
+//!
+//! **Correlation.** With `W(V_k) = V(V_k)^-1` (left eigenvectors as rows,
+//! unit-norm right eigenvectors), a right eigenvector `v_j(V_k+1)` is
+//! expanded in the basis of `V_k`: `a = W(V_k) v_j(V_k+1)`. Its share in
+//! direction `i` is `c_ij = |a_i| / sum_l |a_l|` (in `[0, 1]`, a MAC-like
+//! measure that, unlike `|v_i^H v_j|`, separates the members of a
+//! conjugate pair and is immune to non-orthogonal eigenvectors). The score
+//! multiplies it by an eigenvalue-distance weight
+//! `1 / (1 + (|lambda_j - lambda_i^pred| / r_i)^2)` around a linear predictor
+//! (radius: four times the predicted change, at least `1e-3 (1 + |lambda_i|)`).
+//! Assignment: Hungarian algorithm on the score matrix (maximum total score).
+//! Where the smallest assigned score is below `min_correlation`, the step is
+//! bisected (up to `max_refinements` levels); a step still weak at the
+//! deepest level is accepted and recorded (e.g. at an exact coalescence,
+//! where the eigenvectors become parallel).
+
+use super::FlutterError;
+use crate::linalg::Eigen;
+use nalgebra::Complex;
+
+/// Tracking settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackOptions {
+    /// Smallest acceptable assignment score per step (0..1); below it the
+    /// step is bisected.
+    pub min_correlation: f64,
+    /// Maximum bisection depth per grid step.
+    pub max_refinements: usize,
+}
+
+impl Default for TrackOptions {
+    fn default() -> Self {
+        TrackOptions {
+            min_correlation: 0.8,
+            max_refinements: 8,
+        }
+    }
+}
+
+/// All eigenvalues of a matrix family followed over speed.
+#[derive(Debug, Clone)]
+pub struct Tracking {
+    /// Speeds (the grid plus refinement points), increasing.
+    pub speeds: Vec<f64>,
+    /// `values[b][k]`: eigenvalue of branch `b` at `speeds[k]`.
+    pub values: Vec<Vec<Complex<f64>>>,
+    /// `index[b][k]`: position of branch `b` in the decomposition at `speeds[k]`.
+    pub index: Vec<Vec<usize>>,
+    /// `correlation[b][k]`: eigenvector correlation of the step into
+    /// `speeds[k]` (1 at `k = 0`).
+    pub correlation: Vec<Vec<f64>>,
+    /// Number of bisection points added.
+    pub refinements: usize,
+    /// Speeds at the end of steps that stayed weak at the deepest refinement.
+    pub weak_steps: Vec<f64>,
+}
+
+impl Tracking {
+    /// Minimum correlation along branch `b` (its tracking confidence).
+    pub fn confidence(&self, b: usize) -> f64 {
+        self.correlation[b].iter().copied().fold(1.0, f64::min)
+    }
+}
+
+/// State at the end of the tracked part.
+struct Head {
+    speed: f64,
+    eig: Eigen,
+    /// branch -> index in `eig`
+    perm: Vec<usize>,
+    /// previous speed and values per branch, for the predictor
+    prev: Option<(f64, Vec<Complex<f64>>)>,
+}
+
+/// Correlation `c_ij` of right eigenvector `j` of `to` with direction `i`
+/// of `from` (module docs).
+pub fn correlation_matrix(from: &Eigen, to: &Eigen) -> Vec<Vec<f64>> {
+    let n = from.len();
+    let a = &from.left * &to.right; // a[(i, j)] = w_i(from) v_j(to)
+    let mut c = vec![vec![0.0; n]; n];
+    for j in 0..n {
+        let total: f64 = (0..n).map(|i| a[(i, j)].norm()).sum::<f64>();
+        let total = if total > 0.0 { total } else { 1.0 };
+        for (i, row) in c.iter_mut().enumerate() {
+            row[j] = a[(i, j)].norm() / total;
+        }
+    }
+    c
+}
+
+/// Distance weight of candidate `lam` against prediction `pred` made from
+/// `last` (module docs).
+pub fn distance_weight(lam: Complex<f64>, pred: Complex<f64>, last: Complex<f64>) -> f64 {
+    let r = (4.0 * (pred - last).norm()).max(1e-3 * (1.0 + last.norm()));
+    let d = (lam - pred).norm() / r;
+    1.0 / (1.0 + d * d)
+}
+
+/// Follow every eigenvalue over `grid` (increasing), calling `eig_at` for
+/// the decomposition at a speed (also at bisection points).
+pub fn track(
+    grid: &[f64],
+    eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+    opts: &TrackOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Tracking, FlutterError> {
+    let Some(&s0) = grid.first() else {
+        return Err(FlutterError::Range("empty speed grid".into()));
+    };
+    let e0 = eig_at(s0)?;
+    let n = e0.len();
+    let mut out = Tracking {
+        speeds: vec![s0],
+        values: (0..n).map(|b| vec![e0.values[b]]).collect(),
+        index: (0..n).map(|b| vec![b]).collect(),
+        correlation: vec![vec![1.0]; n],
+        refinements: 0,
+        weak_steps: vec![],
+    };
+    let mut head = Head {
+        speed: s0,
+        eig: e0,
+        perm: (0..n).collect(),
+        prev: None,
+    };
+    for (k, &s) in grid.iter().enumerate().skip(1) {
+        head = step(head, s, 0, eig_at, opts, &mut out)?;
+        progress(k, grid.len());
+    }
+    Ok(out)
+}
+
+fn step(
+    head: Head,
+    to: f64,
+    depth: usize,
+    eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+    opts: &TrackOptions,
+    out: &mut Tracking,
+) -> Result<Head, FlutterError> {
+    let can_refine = depth < opts.max_refinements;
+    let bisect = |head: Head,
+                  eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+                  out: &mut Tracking|
+     -> Result<Head, FlutterError> {
+        let mid = 0.5 * (head.speed + to);
+        out.refinements += 1;
+        let h = step(head, mid, depth + 1, eig_at, opts, out)?;
+        step(h, to, depth + 1, eig_at, opts, out)
+    };
+    let e1 = match eig_at(to) {
+        Ok(e) => e,
+        // A (nearly) defective matrix exactly at this speed: step around it.
+        Err(FlutterError::Eigen { .. }) if can_refine => return bisect(head, eig_at, out),
+        Err(err) => return Err(err),
+    };
+    let n = head.perm.len();
+    let c = correlation_matrix(&head.eig, &e1);
+    // predictor per branch
+    let last: Vec<Complex<f64>> = head.perm.iter().map(|&i| head.eig.values[i]).collect();
+    // (no predictor on the first step: eigenvector correlation alone)
+    let pred: Option<Vec<Complex<f64>>> = match &head.prev {
+        Some((sp, vp)) if head.speed > *sp => Some(
+            last.iter()
+                .zip(vp)
+                .map(|(l, p)| l + (l - p) * ((to - head.speed) / (head.speed - sp)))
+                .collect(),
+        ),
+        _ => None,
+    };
+    // score[b][j] for branch b (at index perm[b] of head) and candidate j
+    let score: Vec<Vec<f64>> = (0..n)
+        .map(|b| {
+            let i = head.perm[b];
+            (0..n)
+                .map(|j| {
+                    let wgt = pred
+                        .as_ref()
+                        .map_or(1.0, |p| distance_weight(e1.values[j], p[b], last[b]));
+                    c[i][j] * wgt
+                })
+                .collect()
+        })
+        .collect();
+    let assign = hungarian_max(&score);
+    let worst = (0..n)
+        .map(|b| score[b][assign[b]])
+        .fold(f64::INFINITY, f64::min);
+    if worst < opts.min_correlation && can_refine {
+        return bisect(head, eig_at, out);
+    }
+    if worst < opts.min_correlation {
+        out.weak_steps.push(to);
+    }
+    out.speeds.push(to);
+    for b in 0..n {
+        let j = assign[b];
+        out.values[b].push(e1.values[j]);
+        out.index[b].push(j);
+        out.correlation[b].push(c[head.perm[b]][j]);
+    }
+    Ok(Head {
+        speed: to,
+        eig: e1,
+        perm: assign,
+        prev: Some((head.speed, last)),
+    })
+}
+
+/// Maximum-weight perfect assignment (Hungarian algorithm, O(n^3)) on a
+/// square score matrix: `result[row] = column`.
+pub fn hungarian_max(score: &[Vec<f64>]) -> Vec<usize> {
+    let n = score.len();
+    if n == 0 {
+        return vec![];
+    }
+    // minimize cost = max - score; 1-based potentials (e-maxx formulation)
+    let big = score
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0, f64::max);
+    let cost = |i: usize, j: usize| {
+        let s = score[i][j];
+        if s.is_finite() {
+            big - s
+        } else {
+            big + 1.0
+        }
+    };
+    let inf = f64::INFINITY;
+    let mut u = vec![0.0; n + 1];
+    let mut v = vec![0.0; n + 1];
+    let mut p = vec![0usize; n + 1]; // p[j] = row matched to column j (1-based)
+    let mut way = vec![0usize; n + 1];
+    for i in 1..=n {
+        p[0] = i;
+        let mut j0 = 0;
+        let mut minv = vec![inf; n + 1];
+        let mut used = vec![false; n + 1];
+        loop {
+            used[j0] = true;
+            let i0 = p[j0];
+            let mut delta = inf;
+            let mut j1 = 0;
+            for j in 1..=n {
+                if !used[j] {
+                    let cur = cost(i0 - 1, j - 1) - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
+            }
+            for j in 0..=n {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    let mut ans = vec![0usize; n];
+    for j in 1..=n {
+        if p[j] > 0 {
+            ans[p[j] - 1] = j - 1;
+        }
+    }
+    ans
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hungarian_beats_greedy() {
+        // greedy takes (0,0)=0.9 then (1,1)=0.1: total 1.0; optimum 0.8+0.8
+        let s = vec![vec![0.9, 0.8], vec![0.8, 0.1]];
+        assert_eq!(hungarian_max(&s), vec![1, 0]);
+        let s = vec![
+            vec![0.1, 0.2, 0.95],
+            vec![0.9, 0.3, 0.1],
+            vec![0.2, 0.85, 0.3],
+        ];
+        assert_eq!(hungarian_max(&s), vec![2, 0, 1]);
+    }
+}
