@@ -597,6 +597,86 @@ pub fn lift_point<T: Scalar>(
     Ok((speed, freq))
 }
 
+/// Re-solve a crossing for a (slightly) changed vehicle by Newton on
+/// `Re lambda(V) = 0` from `point`, following its eigenvector (for finite
+/// differences, continuation in a design loop). `tol` in speed units.
+pub fn resolve(
+    veh: &Vehicle<f64>,
+    kind: ModelKind,
+    point: &InstabilityPoint,
+    tol: f64,
+) -> Result<InstabilityPoint, FlutterError> {
+    let sys = VehicleSystem::new(veh, kind)?;
+    let mut x = point.speed;
+    let mut lam_ref = point.eigenpair.lambda;
+    let mut v_ref = point.eigenpair.right.clone();
+    let mut prev_step = f64::INFINITY;
+    for iter in 0..50 {
+        let ad = sys.matrix_dual(Dual64::from(x).derivative())?;
+        let a = ad.map(|z| z.re);
+        let e = eigen(&a).map_err(|source| FlutterError::Eigen { speed: x, source })?;
+        let n = e.len();
+        if v_ref.len() != n {
+            return Err(FlutterError::Range(
+                "resolve: the point belongs to a model of another size".into(),
+            ));
+        }
+        let nref = v_ref.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let j = (0..n)
+            .max_by(|&p, &q| {
+                let score = |j: usize| {
+                    let mut s = Complex::new(0.0, 0.0);
+                    for k in 0..n {
+                        s += v_ref[k].conj() * e.right[(k, j)];
+                    }
+                    s.norm() / nref * track::distance_weight(e.values[j], lam_ref, lam_ref)
+                };
+                score(p).total_cmp(&score(q))
+            })
+            .unwrap_or(0);
+        let da = ad.map(|z| z.eps);
+        let dl = eig_derivative(&e, j, &da);
+        let lam = e.values[j];
+        let step = -lam.re / dl.re;
+        if !step.is_finite() {
+            return Err(FlutterError::Repeated {
+                branch: point.branch.clone(),
+                speed: x,
+            });
+        }
+        // Converged at the tolerance, or at the round-off floor of the
+        // eigenvalues (Newton steps stop shrinking).
+        let floor = iter >= 3 && step.abs() >= 0.5 * prev_step && step.abs() < 1e-8 * x.abs();
+        if step.abs() < tol || floor {
+            let mut p = point.clone();
+            p.speed = x + step;
+            p.frequency_hz = match p.kind {
+                PointKind::Flutter => lam.im / (2.0 * PI),
+                PointKind::Divergence => 0.0,
+            };
+            p.wn = lam.norm();
+            p.slope = dl.re;
+            p.residual = (lam.re + dl.re * step).abs();
+            p.converged = true;
+            p.eigenpair = PointEigen {
+                lambda: lam,
+                right: (0..n).map(|q| e.right[(q, j)]).collect(),
+                left: (0..n).map(|q| e.left[(j, q)]).collect(),
+                dlambda_dv: dl,
+                a,
+            };
+            return Ok(p);
+        }
+        lam_ref = lam + dl * step;
+        v_ref = (0..n).map(|q| e.right[(q, j)]).collect();
+        x += step;
+        prev_step = step.abs();
+    }
+    let mut p = point.clone();
+    p.converged = false;
+    Ok(p)
+}
+
 /// Gradient of one crossing (speed and frequency) with respect to every
 /// registry parameter ([`Vehicle::params`] order).
 #[derive(Debug, Clone, Serialize)]
