@@ -2,5 +2,6 @@
 //! later modules) flutter, responses, transfer functions and residues.
 pub mod flutter;
 pub mod modes;
+pub mod sensitivity;
 
 pub use modes::{identify, modes, Modal, Participation, Pole, PoleKind};
