@@ -36,6 +36,32 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Flutter and divergence speeds by a speed sweep of the fully elastic model (and the rigid one).
+    Flutter {
+        /// Aircraft file (TOML or JSON).
+        file: PathBuf,
+        /// First speed of the sweep (in --unit).
+        #[arg(long, default_value_t = 30.0)]
+        from: f64,
+        /// Last speed of the sweep (in --unit).
+        #[arg(long, default_value_t = 160.0)]
+        to: f64,
+        /// Speed step (in --unit); weak tracking steps are bisected further.
+        #[arg(long, default_value_t = 0.5)]
+        step: f64,
+        /// Speed unit of --from/--to/--step and of the output: kt or fps.
+        #[arg(long, default_value = "kt")]
+        unit: String,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+        /// Write the tracked branches (speed, branch, re, im, wn, zeta) as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write root_locus.svg, v_g.svg and v_f.svg into this folder.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Run a study file and write out/<study>/report.md and results.json.
     Run {
         /// Study file (TOML).
@@ -113,6 +139,39 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 Ok(())
             }
         }
+        Command::Flutter {
+            file,
+            from,
+            to,
+            step,
+            unit,
+            json,
+            csv,
+            plot,
+        } => {
+            let v = vehicle::load(&file)?;
+            let unit = study::flutter::SpeedUnit::parse(&unit)?;
+            let doc = flutter_with_progress(&v, from, to, step, unit, !json)?;
+            if let Some(path) = &csv {
+                std::fs::write(path, doc.branches_csv()).map_err(|e| Error::Write {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            }
+            if let Some(dir) = &plot {
+                for p in doc.write_plots(dir)? {
+                    if !json {
+                        eprintln!("wrote {}", p.display());
+                    }
+                }
+            }
+            if json {
+                print_json(&doc)
+            } else {
+                emit(&doc.to_text());
+                Ok(())
+            }
+        }
         Command::Run {
             study: path,
             out,
@@ -135,4 +194,35 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             }
         }
     }
+}
+
+/// The flutter sweep, with a progress bar on stderr when it is a terminal.
+fn flutter_with_progress(
+    v: &Vehicle<f64>,
+    from: f64,
+    to: f64,
+    step: f64,
+    unit: study::flutter::SpeedUnit,
+    show: bool,
+) -> Result<study::flutter::FlutterDoc, Error> {
+    use std::io::IsTerminal;
+    let bar = (show && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("flutter sweep {bar:40} {pos}/{len} speeds")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut progress = |k: usize, n: usize| {
+        if let Some(b) = &bar {
+            b.set_length(n as u64);
+            b.set_position(k as u64 + 1);
+        }
+    };
+    let doc = study::flutter::flutter_doc(v, from, to, step, unit, &mut progress);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    doc
 }

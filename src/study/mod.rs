@@ -3,6 +3,7 @@
 //! `out/<study>/results.json`.
 
 pub mod analyze;
+pub mod flutter;
 pub mod table;
 
 pub use analyze::{analyze, AnalyzeDoc};

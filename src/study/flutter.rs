@@ -1,0 +1,397 @@
+//! The `flutter` job: a speed sweep of the fully elastic model (and of the
+//! rigid model for comparison), its instability table in the paper's units
+//! (kt, Hz; paper Tables 7 and 14), branch data (JSON, CSV) and plots
+//! (velocity root locus as paper Figures 5 and 18, V-g, V-f).
+
+use super::analyze::UnitsDoc;
+use super::table::Table;
+use crate::analysis::flutter::{
+    flutter, Direction, FlutterSweep, InstabilityPoint, PointKind, SweepOptions, NOTE,
+};
+use crate::model::ModelKind;
+use crate::report::plot::{self, Axes, Marker, Series};
+use crate::vehicle::units::FT;
+use crate::vehicle::{Units, Vehicle};
+use crate::Error;
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The speed unit of a flutter sweep's inputs and outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpeedUnit {
+    /// Knots (the paper's unit).
+    Kt,
+    /// Feet per second.
+    Fps,
+}
+
+impl SpeedUnit {
+    pub fn parse(s: &str) -> Result<Self, Error> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "kt" | "kts" | "knots" => Ok(SpeedUnit::Kt),
+            "fps" | "ft/s" => Ok(SpeedUnit::Fps),
+            other => Err(Error::usage(format!(
+                "speed unit: expected `kt` or `fps`, found `{other}`"
+            ))),
+        }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            SpeedUnit::Kt => "kt",
+            SpeedUnit::Fps => "ft/s",
+        }
+    }
+    /// File speed units per one of this unit.
+    pub fn to_file(self, units: Units) -> f64 {
+        match (self, units) {
+            (SpeedUnit::Kt, u) => u.speed_per_kt(),
+            (SpeedUnit::Fps, Units::Us) => 1.0,
+            (SpeedUnit::Fps, Units::Si) => FT,
+        }
+    }
+}
+
+/// One instability point, in the report's units.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointDoc {
+    pub kind: PointKind,
+    pub branch: String,
+    pub speed: f64,
+    pub speed_unit: &'static str,
+    pub frequency_hz: f64,
+    pub direction: Direction,
+    pub converged: bool,
+}
+
+/// One tracked branch over [`BranchesDoc::speeds`].
+#[derive(Debug, Clone, Serialize)]
+pub struct BranchDoc {
+    pub name: String,
+    pub identification: f64,
+    pub confidence: f64,
+    pub re: Vec<f64>,
+    pub im: Vec<f64>,
+    pub wn: Vec<f64>,
+    pub zeta: Vec<f64>,
+}
+
+/// Tracked branches of one model.
+#[derive(Debug, Clone, Serialize)]
+pub struct BranchesDoc {
+    pub speeds: Vec<f64>,
+    pub branches: Vec<BranchDoc>,
+    /// Bisection points the tracker added.
+    pub refinements: usize,
+    /// Speeds where tracking stayed weak (e.g. a pair splitting into two
+    /// real roots, where the eigenvectors become parallel).
+    pub weak_steps: Vec<f64>,
+}
+
+/// Rigid-model comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct RigidDoc {
+    pub model: &'static str,
+    pub points: Vec<PointDoc>,
+}
+
+/// The `flutter` document (`flexdyn flutter --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct FlutterDoc {
+    pub aircraft: String,
+    pub units: UnitsDoc,
+    pub model: &'static str,
+    pub density: f64,
+    pub density_unit: &'static str,
+    pub note: &'static str,
+    pub speed_unit: &'static str,
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+    /// Every crossing of the imaginary axis, by speed. Empty: none in range.
+    pub points: Vec<PointDoc>,
+    pub tracked: BranchesDoc,
+    pub rigid: RigidDoc,
+    #[serde(skip)]
+    unit: SpeedUnit,
+}
+
+fn point_doc(p: &InstabilityPoint, f: f64, unit: SpeedUnit) -> PointDoc {
+    PointDoc {
+        kind: p.kind,
+        branch: p.branch.clone(),
+        speed: p.speed / f,
+        speed_unit: unit.label(),
+        frequency_hz: p.frequency_hz,
+        direction: p.direction,
+        converged: p.converged,
+    }
+}
+
+fn branches_doc(s: &FlutterSweep, f: f64) -> BranchesDoc {
+    BranchesDoc {
+        speeds: s.speeds.iter().map(|x| x / f).collect(),
+        branches: s
+            .branches
+            .iter()
+            .map(|b| BranchDoc {
+                name: b.name.clone(),
+                identification: b.identification,
+                confidence: b.confidence,
+                re: b.re.clone(),
+                im: b.im.clone(),
+                wn: b.wn.clone(),
+                zeta: b.zeta.clone(),
+            })
+            .collect(),
+        refinements: s.refinements,
+        weak_steps: {
+            let mut w: Vec<f64> = s.weak_steps.iter().map(|x| x / f).collect();
+            w.dedup_by(|a, b| (*a - *b).abs() < 0.05);
+            w
+        },
+    }
+}
+
+/// Sweep `v` from `from` to `to` by `step` (in `unit`); `progress(k, n)`
+/// is called along the elastic sweep.
+pub fn flutter_doc(
+    v: &Vehicle<f64>,
+    from: f64,
+    to: f64,
+    step: f64,
+    unit: SpeedUnit,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<FlutterDoc, Error> {
+    let f = unit.to_file(v.units);
+    let mut opts = SweepOptions::new(from * f, to * f, step * f);
+    // 1e-7 of the unit: below the 1e-6 kt the table promises
+    opts.tol = 1e-7 * f;
+    let el = flutter(v, ModelKind::Elastic, &opts, progress)?;
+    let rg = flutter(v, ModelKind::Rigid, &opts, &mut |_, _| {})?;
+    Ok(FlutterDoc {
+        aircraft: v.name.clone(),
+        units: UnitsDoc::of(v),
+        model: "elastic",
+        density: v.density(),
+        density_unit: v.units.density(),
+        note: NOTE,
+        speed_unit: unit.label(),
+        from,
+        to,
+        step,
+        points: el.points.iter().map(|p| point_doc(p, f, unit)).collect(),
+        tracked: branches_doc(&el, f),
+        rigid: RigidDoc {
+            model: "rigid",
+            points: rg.points.iter().map(|p| point_doc(p, f, unit)).collect(),
+        },
+        unit,
+    })
+}
+
+impl FlutterDoc {
+    /// The instability table (paper Tables 7 and 14 style).
+    pub fn points_table(&self) -> Table {
+        let u = self.unit.label();
+        let header = [
+            "Model".to_string(),
+            "Branch".into(),
+            "Kind".into(),
+            "Direction".into(),
+            format!("Speed ({u})"),
+            "Frequency (Hz)".into(),
+        ]
+        .to_vec();
+        let row = |model: &str, p: &PointDoc| {
+            vec![
+                model.to_string(),
+                p.branch.clone(),
+                match p.kind {
+                    PointKind::Flutter => "flutter".into(),
+                    PointKind::Divergence => "divergence".into(),
+                },
+                format!(
+                    "{}{}",
+                    p.direction.name(),
+                    if p.converged { "" } else { " (not converged)" }
+                ),
+                format!("{:.6}", p.speed),
+                match p.kind {
+                    PointKind::Flutter => format!("{:.4}", p.frequency_hz),
+                    PointKind::Divergence => "-".into(),
+                },
+            ]
+        };
+        let mut rows: Vec<Vec<String>> = self.points.iter().map(|p| row("elastic", p)).collect();
+        rows.extend(self.rigid.points.iter().map(|p| row("rigid", p)));
+        Table { header, rows }
+    }
+
+    /// A one-paragraph summary plus the table.
+    pub fn to_text(&self) -> String {
+        let mut s = format!(
+            "{}: flutter sweep {}-{} {u} by {} {u}, density {:.7} {}\n({})\n\n",
+            self.aircraft,
+            self.from,
+            self.to,
+            self.step,
+            self.density,
+            self.density_unit,
+            self.note,
+            u = self.unit.label()
+        );
+        if self.points.is_empty() && self.rigid.points.is_empty() {
+            s.push_str("No crossing of the imaginary axis in range.\n");
+        } else {
+            if self.points.is_empty() {
+                s.push_str("Fully elastic model: no crossing of the imaginary axis in range.\n");
+            }
+            s.push_str(&self.points_table().to_text());
+            s.push('\n');
+        }
+        if !self.tracked.weak_steps.is_empty() {
+            s.push_str(&format!(
+                "\nTracking weak (correlation < 0.8 after refinement) near {} {}: pairs splitting into real roots.\n",
+                self.tracked
+                    .weak_steps
+                    .iter()
+                    .map(|x| format!("{x:.2}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                self.unit.label()
+            ));
+        }
+        s
+    }
+
+    /// Branch data as CSV: one row per (speed, branch).
+    pub fn branches_csv(&self) -> String {
+        let header = [
+            format!("speed_{}", self.unit.label().replace('/', "p")),
+            "branch".into(),
+            "re".into(),
+            "im".into(),
+            "wn".into(),
+            "zeta".into(),
+            "frequency_hz".into(),
+        ]
+        .to_vec();
+        let mut rows = Vec::new();
+        for (k, v) in self.tracked.speeds.iter().enumerate() {
+            for b in &self.tracked.branches {
+                rows.push(vec![
+                    format!("{v}"),
+                    b.name.clone(),
+                    format!("{}", b.re[k]),
+                    format!("{}", b.im[k]),
+                    format!("{}", b.wn[k]),
+                    format!("{}", b.zeta[k]),
+                    format!("{}", b.im[k].abs() / (2.0 * PI)),
+                ]);
+            }
+        }
+        Table { header, rows }.to_csv()
+    }
+
+    /// Write `root_locus.svg`, `v_g.svg` and `v_f.svg` into `dir`.
+    pub fn write_plots(&self, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+        let perr = |p: &Path, e: plot::PlotError| Error::Write {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        };
+        std::fs::create_dir_all(dir).map_err(|e| Error::Write {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let u = self.unit.label();
+        let t = &self.tracked;
+        // Root locus of the aeroelastic-relevant branches (phugoid omitted
+        // when it is orders of magnitude smaller it still shows near 0).
+        let locus: Vec<Series> = t
+            .branches
+            .iter()
+            .map(|b| Series::new(b.name.clone(), b.re.clone(), b.im.clone()))
+            .collect();
+        let markers: Vec<Marker> = self
+            .points
+            .iter()
+            .filter(|p| p.kind == PointKind::Flutter)
+            .map(|p| {
+                Marker::new(
+                    format!("{} {:.1} {u}, {:.2} Hz", p.branch, p.speed, p.frequency_hz),
+                    0.0,
+                    2.0 * PI * p.frequency_hz,
+                )
+            })
+            .collect();
+        let axes = Axes::new(
+            format!(
+                "{}: velocity root locus, {}-{} {u}",
+                self.aircraft, self.from, self.to
+            ),
+            "Re(lambda) [1/s]",
+            "Im(lambda) [rad/s]",
+        )
+        .endpoint_labels(format!("{} {u}", self.from), format!("{} {u}", self.to));
+        let mut out = Vec::new();
+        let p = dir.join("root_locus.svg");
+        let svg = plot::root_locus(&axes, &locus, &markers).map_err(|e| perr(&p, e))?;
+        plot::write_svg(&p, &svg).map_err(|e| perr(&p, e))?;
+        out.push(p);
+        let speeds = &t.speeds;
+        let mut vlines: Vec<f64> = self
+            .points
+            .iter()
+            .filter(|p| p.direction == Direction::Destabilizing)
+            .map(|p| p.speed)
+            .collect();
+        vlines.dedup();
+        let with_lines = |mut a: Axes| {
+            for v in &vlines {
+                a = a.vline(*v);
+            }
+            a
+        };
+        let vg: Vec<Series> = t
+            .branches
+            .iter()
+            .map(|b| Series::new(b.name.clone(), speeds.clone(), b.zeta.clone()))
+            .collect();
+        let a = with_lines(
+            Axes::new(
+                format!("{}: V-g (damping ratio vs speed)", self.aircraft),
+                format!("airspeed [{u}]"),
+                "damping ratio zeta",
+            )
+            .hline(0.0)
+            .y_range(-0.5, 1.0),
+        );
+        let p = dir.join("v_g.svg");
+        let svg = plot::line_chart(&a, &vg).map_err(|e| perr(&p, e))?;
+        plot::write_svg(&p, &svg).map_err(|e| perr(&p, e))?;
+        out.push(p);
+        let vf: Vec<Series> = t
+            .branches
+            .iter()
+            .map(|b| {
+                Series::new(
+                    b.name.clone(),
+                    speeds.clone(),
+                    b.im.iter().map(|x| x.abs() / (2.0 * PI)).collect(),
+                )
+            })
+            .collect();
+        let a = with_lines(Axes::new(
+            format!("{}: V-f (frequency vs speed)", self.aircraft),
+            format!("airspeed [{u}]"),
+            "damped frequency [Hz]",
+        ));
+        let p = dir.join("v_f.svg");
+        let svg = plot::line_chart(&a, &vf).map_err(|e| perr(&p, e))?;
+        plot::write_svg(&p, &svg).map_err(|e| perr(&p, e))?;
+        out.push(p);
+        Ok(out)
+    }
+}
