@@ -395,3 +395,114 @@ impl FlutterDoc {
         Ok(out)
     }
 }
+
+/// `[flutter]` section of a study file: the sweep and paper values to
+/// compare with.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlutterSpec {
+    #[serde(default = "default_from")]
+    pub from: f64,
+    #[serde(default = "default_to")]
+    pub to: f64,
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// `kt` (default) or `fps`.
+    #[serde(default = "default_unit")]
+    pub unit: String,
+    /// Paper flutter points to compare with.
+    #[serde(default)]
+    pub paper: Vec<PaperFlutter>,
+}
+
+fn default_from() -> f64 {
+    30.0
+}
+fn default_to() -> f64 {
+    160.0
+}
+fn default_step() -> f64 {
+    0.5
+}
+fn default_unit() -> String {
+    "kt".into()
+}
+
+/// A flutter point printed in the paper (speed in the section's unit).
+#[derive(Debug, Clone, serde::Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperFlutter {
+    /// flexdyn branch to compare with, e.g. `aeroelastic_1`.
+    pub branch: String,
+    pub speed: f64,
+    pub frequency_hz: Option<f64>,
+    pub source: String,
+}
+
+const PAPER_FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
+    keys: &["branch", "speed", "frequency_hz", "source"],
+    children: &[],
+};
+/// Key schema of `[flutter]` (for the study file's unknown-key check).
+pub(crate) const FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
+    keys: &["from", "to", "step", "unit", "paper"],
+    children: &[("paper", &PAPER_FLUTTER_KEYS)],
+};
+
+impl FlutterSpec {
+    /// Run the section: the document, its Markdown and the paper comparison
+    /// (first destabilizing flutter point on each named branch).
+    pub fn run(
+        &self,
+        v: &Vehicle<f64>,
+    ) -> Result<(FlutterDoc, String, Vec<super::Comparison>), Error> {
+        let unit = SpeedUnit::parse(&self.unit)?;
+        let doc = flutter_doc(v, self.from, self.to, self.step, unit, &mut |_, _| {})?;
+        let u = unit.label();
+        let mut md = format!(
+            "## Flutter\n\nSpeed sweep {}-{} {u} by {} {u} (refined where tracking is weak; \
+             crossings refined to 1e-6 {u}), density {:.7} {}; {}.\n\n",
+            self.from, self.to, self.step, doc.density, doc.density_unit, NOTE
+        );
+        if doc.points.is_empty() {
+            md.push_str("Fully elastic model: no crossing of the imaginary axis in range.\n\n");
+        }
+        md.push_str(&doc.points_table().to_markdown());
+        md.push_str("\n\n");
+        let mut cmp = Vec::new();
+        for p in &self.paper {
+            let Some(found) = doc.points.iter().find(|x| {
+                x.branch == p.branch
+                    && x.kind == PointKind::Flutter
+                    && x.direction == Direction::Destabilizing
+            }) else {
+                continue;
+            };
+            cmp.push(super::Comparison {
+                model: "elastic".into(),
+                quantity: format!("flutter.{}.speed_{}", p.branch, u.replace('/', "p")),
+                paper: p.speed,
+                flexdyn: found.speed,
+                source: p.source.clone(),
+            });
+            if let Some(f) = p.frequency_hz {
+                cmp.push(super::Comparison {
+                    model: "elastic".into(),
+                    quantity: format!("flutter.{}.frequency_hz", p.branch),
+                    paper: f,
+                    flexdyn: found.frequency_hz,
+                    source: p.source.clone(),
+                });
+            }
+        }
+        if !cmp.is_empty() {
+            md.push_str("### Flutter against the paper\n\n");
+            md.push_str(&super::comparison_table(&cmp).to_markdown());
+            md.push_str("\n\n");
+        }
+        md.push_str(
+            "![velocity root locus](root_locus.svg)\n\n![V-g](v_g.svg)\n\n![V-f](v_f.svg)\n\n",
+        );
+        Ok((doc, md, cmp))
+    }
+}

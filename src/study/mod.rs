@@ -30,6 +30,7 @@ pub struct Study {
     /// Aircraft file, relative to the study file.
     pub aircraft: PathBuf,
     pub analyze: Option<AnalyzeSpec>,
+    pub flutter: Option<flutter::FlutterSpec>,
 }
 
 /// `[analyze]`: which models, speed overrides, and paper values to compare.
@@ -88,8 +89,15 @@ const ANALYZE: Section = Section {
     children: &[("paper", &PAPER_POLE), ("paper_derivatives", &PAPER_DERIV)],
 };
 const STUDY: Section = Section {
-    keys: &["name", "title", "description", "aircraft", "analyze"],
-    children: &[("analyze", &ANALYZE)],
+    keys: &[
+        "name",
+        "title",
+        "description",
+        "aircraft",
+        "analyze",
+        "flutter",
+    ],
+    children: &[("analyze", &ANALYZE), ("flutter", &flutter::FLUTTER_KEYS)],
 };
 
 /// A study with its aircraft loaded.
@@ -174,6 +182,8 @@ pub struct StudyResults {
     pub analyze: Option<AnalyzeDoc>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub paper_comparison: Vec<Comparison>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flutter: Option<flutter::FlutterDoc>,
 }
 
 /// One paper value next to flexdyn's.
@@ -214,6 +224,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         units: analyze::UnitsDoc::of(v),
         analyze: None,
         paper_comparison: vec![],
+        flutter: None,
     };
     if let Some(spec) = &s.study.analyze {
         let kinds = parse_kinds(&spec.models)?;
@@ -234,6 +245,12 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         }
         results.paper_comparison = cmp;
         results.analyze = Some(doc);
+    }
+    if let Some(spec) = &s.study.flutter {
+        let (doc, text, cmp) = spec.run(v)?;
+        md.push_str(&text);
+        results.paper_comparison.extend(cmp);
+        results.flutter = Some(doc);
     }
     Ok((results, md))
 }
@@ -350,5 +367,8 @@ pub fn write_outputs(dir: &Path, results: &StudyResults, report: &str) -> Result
         message: e.to_string(),
     })?;
     std::fs::write(&jp, json).map_err(|e| werr(&jp, e))?;
+    if let Some(f) = &results.flutter {
+        f.write_plots(dir)?;
+    }
     Ok(())
 }
