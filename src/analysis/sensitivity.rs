@@ -138,8 +138,14 @@ pub fn output_names(v: &Vehicle<f64>, kind: ModelKind) -> Result<Vec<String>, Er
 /// use flexdyn::model::ModelKind;
 /// let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
 /// let j = jacobian(&v, ModelKind::Elastic, &["short_period.zeta".into()], Some(&["mass.iyy".into()]))?;
-/// // d zeta / d Iyy: a heavier pitch inertia lowers the short-period damping here
-/// assert!(j.jac[(0, 0)] < 0.0);
+/// // d zeta / d Iyy agrees with a central difference of two f64 analyses
+/// let zeta = |iyy: f64| -> f64 {
+///     let m = flexdyn::model::assemble(&v.with_param("mass.iyy", iyy).unwrap(), ModelKind::Elastic).unwrap();
+///     flexdyn::analysis::modes(&m).unwrap().pole("short_period").unwrap().zeta
+/// };
+/// let h = 1e-4;
+/// let fd = (zeta(0.3983 + h) - zeta(0.3983 - h)) / (2.0 * h);
+/// assert!((j.jac[(0, 0)] - fd).abs() < 1e-5 * fd.abs());
 /// # Ok::<(), flexdyn::Error>(())
 /// ```
 pub fn jacobian(

@@ -625,10 +625,11 @@ pub fn resolve(
         let j = (0..n)
             .max_by(|&p, &q| {
                 let score = |j: usize| {
-                    let mut s = Complex::new(0.0, 0.0);
-                    for k in 0..n {
-                        s += v_ref[k].conj() * e.right[(k, j)];
-                    }
+                    let s: Complex<f64> = v_ref
+                        .iter()
+                        .enumerate()
+                        .map(|(k, vk)| vk.conj() * e.right[(k, j)])
+                        .sum();
                     s.norm() / nref * track::distance_weight(e.values[j], lam_ref, lam_ref)
                 };
                 score(p).total_cmp(&score(q))
