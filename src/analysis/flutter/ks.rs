@@ -56,7 +56,7 @@ pub fn ks_damping<T: Scalar>(
     speeds: &[f64],
     opts: &KsOptions,
 ) -> Result<T, FlutterError> {
-    if speeds.is_empty() || !(opts.rho > 0.0) {
+    if speeds.is_empty() || opts.rho.is_nan() || opts.rho <= 0.0 {
         return Err(FlutterError::Range(
             "KS: needs at least one speed and rho > 0".into(),
         ));

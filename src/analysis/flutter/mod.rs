@@ -279,16 +279,25 @@ fn eig_of<S: SpeedSystem>(sys: &S, speed: f64) -> Result<(DMatrix<f64>, Eigen), 
 }
 
 /// Sweep any [`SpeedSystem`]: track, name branches, find and refine every
-/// crossing.
-pub fn sweep<S: SpeedSystem>(
+/// crossing. The decompositions at the grid speeds are computed in parallel
+/// (rayon's global pool); tracking and refinement are sequential.
+pub fn sweep<S: SpeedSystem + Sync>(
     sys: &S,
     opts: &SweepOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<FlutterSweep, FlutterError> {
+    use rayon::prelude::*;
     let grid = opts.grid()?;
-    let mut eig_at = |v: f64| eig_of(sys, v).map(|x| x.1);
-    let t = track(&grid, &mut eig_at, &opts.track, progress)?;
     let (_, e0) = eig_of(sys, grid[0])?;
+    let mut pre: std::collections::HashMap<u64, Result<Eigen, FlutterError>> = grid
+        .par_iter()
+        .map(|&v| (v.to_bits(), eig_of(sys, v).map(|x| x.1)))
+        .collect();
+    let mut eig_at = |v: f64| match pre.remove(&v.to_bits()) {
+        Some(r) => r,
+        None => eig_of(sys, v).map(|x| x.1),
+    };
+    let t = track(&grid, &mut eig_at, &opts.track, progress)?;
     let n = e0.len();
     // Names from the identification at the first speed (paper Tables 5, 10).
     let poles = identify(&e0, sys.states());
@@ -626,8 +635,8 @@ pub fn resolve(
             .max_by(|&p, &q| {
                 let score = |j: usize| {
                     let mut s = Complex::new(0.0, 0.0);
-                    for k in 0..n {
-                        s += v_ref[k].conj() * e.right[(k, j)];
+                    for (k, r) in v_ref.iter().enumerate() {
+                        s += r.conj() * e.right[(k, j)];
                     }
                     s.norm() / nref * track::distance_weight(e.values[j], lam_ref, lam_ref)
                 };

@@ -1,0 +1,48 @@
+//! Flutter benchmarks on mAEWing2: the 30-120 kt sweep with mode tracking
+//! (1001 speeds), and the BFF point with its full parameter gradient.
+//!
+//! `cargo bench --bench flutter -- --warm-up-time 1 --measurement-time 3`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use flexdyn::analysis::flutter::{
+    flutter, point_gradient, resolve, Direction, PointKind, SweepOptions,
+};
+use flexdyn::model::ModelKind;
+use std::hint::black_box;
+
+fn benches(c: &mut Criterion) {
+    let v = flexdyn::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2.toml"
+    ))
+    .expect("mAEWing2 loads");
+    let kt = v.units.speed_per_kt();
+    let opts = SweepOptions::new(30.0 * kt, 120.0 * kt, 0.09 * kt); // 1001 speeds
+    c.bench_function(
+        "maewing2 sweep 30-120 kt, 1001 speeds, tracking + crossings",
+        |b| {
+            b.iter(|| {
+                flutter(black_box(&v), ModelKind::Elastic, &opts, &mut |_, _| {}).expect("sweep")
+            })
+        },
+    );
+    let s = flutter(&v, ModelKind::Elastic, &opts, &mut |_, _| {}).expect("sweep");
+    let bff = s
+        .points
+        .iter()
+        .find(|p| p.kind == PointKind::Flutter && p.direction == Direction::Destabilizing)
+        .expect("BFF")
+        .clone();
+    c.bench_function("maewing2 BFF re-solve + full gradient", |b| {
+        b.iter(|| {
+            let p = resolve(black_box(&v), ModelKind::Elastic, &bff, 1e-9).expect("resolve");
+            point_gradient(&v, ModelKind::Elastic, &p).expect("gradient")
+        })
+    });
+    c.bench_function("maewing2 BFF gradient only", |b| {
+        b.iter(|| point_gradient(black_box(&v), ModelKind::Elastic, &bff).expect("gradient"))
+    });
+}
+
+criterion_group!(flutter_benches, benches);
+criterion_main!(flutter_benches);
