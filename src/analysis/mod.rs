@@ -1,5 +1,7 @@
 //! Analyses on assembled models: poles and mode identification, and (in
 //! later modules) flutter, responses, transfer functions and residues.
 pub mod modes;
+pub mod residues;
 
 pub use modes::{identify, modes, Modal, Participation, Pole, PoleKind};
+pub use residues::{residues, Residue};
