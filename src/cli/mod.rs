@@ -36,6 +36,26 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Impulse residues of one output from several inputs (paper Eqs. 42-46, Table 11).
+    Residues {
+        /// Aircraft file (TOML or JSON).
+        file: PathBuf,
+        /// Output name, e.g. `q` or `q_cb`.
+        #[arg(long)]
+        output: String,
+        /// Input names, comma-separated (e.g. `delta_2,delta_3`).
+        #[arg(long)]
+        inputs: String,
+        /// Model: rigid, elastic or sea.
+        #[arg(long, default_value = "elastic")]
+        model: String,
+        /// Flight speed, in the file's speed unit, or in knots with a `kt` suffix.
+        #[arg(long)]
+        speed: Option<String>,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a study file and write out/<study>/report.md and results.json.
     Run {
         /// Study file (TOML).
@@ -106,6 +126,37 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             let kinds = parse_models(&model)?;
             let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
             let doc = study::analyze(&v, &kinds, |_| speed)?;
+            if json {
+                print_json(&doc)
+            } else {
+                emit(&doc.to_text());
+                Ok(())
+            }
+        }
+        Command::Residues {
+            file,
+            output,
+            inputs,
+            model,
+            speed,
+            json,
+        } => {
+            let v = vehicle::load(&file)?;
+            let kind = ModelKind::parse(&model).ok_or_else(|| {
+                Error::usage(format!(
+                    "--model: expected rigid, elastic or sea, found `{model}`"
+                ))
+            })?;
+            let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
+            let inputs: Vec<String> = inputs
+                .split(',')
+                .map(|x| x.trim().to_string())
+                .filter(|x| !x.is_empty())
+                .collect();
+            if inputs.is_empty() {
+                return Err(Error::usage("--inputs: give at least one input name"));
+            }
+            let doc = study::residues_doc(&v, kind, speed, &output, &inputs)?;
             if json {
                 print_json(&doc)
             } else {

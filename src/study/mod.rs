@@ -3,9 +3,11 @@
 //! `out/<study>/results.json`.
 
 pub mod analyze;
+pub mod residues;
 pub mod table;
 
 pub use analyze::{analyze, AnalyzeDoc};
+pub use residues::{residues_doc, ResiduesDoc};
 pub use table::Table;
 
 use crate::model::ModelKind;
