@@ -102,9 +102,8 @@ fn mag(r: &[Residue], mode: &str, j: usize) -> f64 {
 fn table11_magnitudes_with_calibrated_slopes() {
     let r = table11_residues();
     for (row, mode) in MODES.iter().enumerate() {
-        for j in 0..4 {
+        for (j, &paper) in TABLE11[row].iter().enumerate() {
             let got = mag(&r, mode, j);
-            let paper = TABLE11[row][j];
             let rel = (got - paper).abs() / paper;
             // Found: AE1 within 9 %, AE3 within 1 % (poles agree with Table 10
             // to 3 %); the short period is 12-22 % high (its pole is 5 % low,
