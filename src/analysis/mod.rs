@@ -2,6 +2,8 @@
 //! later modules) flutter, responses, transfer functions and residues.
 pub mod flutter;
 pub mod modes;
+pub mod residues;
 pub mod sensitivity;
 
 pub use modes::{identify, modes, Modal, Participation, Pole, PoleKind};
+pub use residues::{residues, Residue};

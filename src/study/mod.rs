@@ -4,9 +4,11 @@
 
 pub mod analyze;
 pub mod flutter;
+pub mod residues;
 pub mod table;
 
 pub use analyze::{analyze, AnalyzeDoc};
+pub use residues::{residues_doc, ResiduesDoc};
 pub use table::Table;
 
 use crate::model::ModelKind;
