@@ -145,14 +145,22 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
     Ok(x * factor)
 }
 
-/// Parse a comma-separated model list.
-pub fn parse_models(s: &str) -> Result<Vec<ModelKind>, Error> {
-    let list: Vec<String> = s
-        .split(',')
+/// Split a comma-separated command-line list, dropping empty items.
+fn split_list(s: &str) -> Vec<String> {
+    s.split(',')
         .map(|x| x.trim().to_string())
         .filter(|x| !x.is_empty())
-        .collect();
-    study::parse_kinds(&list)
+        .collect()
+}
+
+/// Parse one model kind.
+fn parse_kind(s: &str) -> Result<ModelKind, Error> {
+    ModelKind::parse(s).ok_or_else(|| crate::model::ModelError::UnknownKind(s.to_string()).into())
+}
+
+/// Parse a comma-separated model list.
+pub fn parse_models(s: &str) -> Result<Vec<ModelKind>, Error> {
+    study::parse_kinds(&split_list(s))
 }
 
 fn print_json<T: serde::Serialize>(doc: &T) -> Result<(), Error> {
@@ -269,17 +277,9 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             json,
         } => {
             let v = vehicle::load(&file)?;
-            let kind = ModelKind::parse(&model).ok_or_else(|| {
-                Error::usage(format!(
-                    "--model: expected rigid, elastic or sea, found `{model}`"
-                ))
-            })?;
+            let kind = parse_kind(&model)?;
             let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
-            let inputs: Vec<String> = inputs
-                .split(',')
-                .map(|x| x.trim().to_string())
-                .filter(|x| !x.is_empty())
-                .collect();
+            let inputs = split_list(&inputs);
             if inputs.is_empty() {
                 return Err(Error::usage("--inputs: give at least one input name"));
             }
@@ -327,20 +327,14 @@ fn sensitivity(
     plot: Option<PathBuf>,
 ) -> Result<(), Error> {
     let v = vehicle::load(file)?;
-    let kind = ModelKind::parse(model)
-        .ok_or_else(|| crate::model::ModelError::UnknownKind(model.to_string()))?;
-    let outputs: Vec<String> = of
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-        .collect();
+    let kind = parse_kind(model)?;
+    let outputs = split_list(of);
     if outputs.is_empty() {
         return Err(Error::usage(
             "--of: give at least one output, e.g. short_period.zeta",
         ));
     }
-    let plist: Option<Vec<String>> =
-        params.map(|p| p.split(',').map(|s| s.trim().to_string()).collect());
+    let plist = params.as_deref().map(split_list);
     let jac = crate::analysis::sensitivity::jacobian(&v, kind, &outputs, plist.as_deref())?;
     let ranked = jac.ranked();
     if let (Some(path), Some(first)) = (&plot, ranked.first()) {

@@ -617,20 +617,7 @@ mod tests {
         (a, b, cm, DMatrix::from_element(1, 1, d0))
     }
 
-    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-        fn mat(&mut self, r: usize, c: usize) -> DMatrix<f64> {
-            DMatrix::from_fn(r, c, |_, _| self.next())
-        }
-    }
+    use crate::testutil::Lcg;
 
     /// Similarity `(T^-1 A T, T^-1 B, C T, D)`: orthogonal `T` if `orth`,
     /// otherwise `I + 0.3 R` (well conditioned, not orthogonal).

@@ -6,7 +6,7 @@
 use super::analyze::UnitsDoc;
 use super::table::Table;
 use crate::analysis::flutter::{
-    flutter, Direction, FlutterSweep, InstabilityPoint, PointKind, SweepOptions, NOTE,
+    flutter, Branch, Direction, FlutterSweep, InstabilityPoint, PointKind, SweepOptions, NOTE,
 };
 use crate::model::ModelKind;
 use crate::report::plot::{self, Axes, Marker, Series};
@@ -65,23 +65,12 @@ pub struct PointDoc {
     pub converged: bool,
 }
 
-/// One tracked branch over [`BranchesDoc::speeds`].
-#[derive(Debug, Clone, Serialize)]
-pub struct BranchDoc {
-    pub name: String,
-    pub identification: f64,
-    pub confidence: f64,
-    pub re: Vec<f64>,
-    pub im: Vec<f64>,
-    pub wn: Vec<f64>,
-    pub zeta: Vec<f64>,
-}
-
 /// Tracked branches of one model.
 #[derive(Debug, Clone, Serialize)]
 pub struct BranchesDoc {
     pub speeds: Vec<f64>,
-    pub branches: Vec<BranchDoc>,
+    /// One entry per tracked branch, over [`BranchesDoc::speeds`].
+    pub branches: Vec<Branch>,
     /// Bisection points the tracker added.
     pub refinements: usize,
     /// Speeds where tracking stayed weak (e.g. a pair splitting into two
@@ -132,19 +121,7 @@ fn point_doc(p: &InstabilityPoint, f: f64, unit: SpeedUnit) -> PointDoc {
 fn branches_doc(s: &FlutterSweep, f: f64) -> BranchesDoc {
     BranchesDoc {
         speeds: s.speeds.iter().map(|x| x / f).collect(),
-        branches: s
-            .branches
-            .iter()
-            .map(|b| BranchDoc {
-                name: b.name.clone(),
-                identification: b.identification,
-                confidence: b.confidence,
-                re: b.re.clone(),
-                im: b.im.clone(),
-                wn: b.wn.clone(),
-                zeta: b.zeta.clone(),
-            })
-            .collect(),
+        branches: s.branches.clone(),
         refinements: s.refinements,
         weak_steps: {
             let mut w: Vec<f64> = s.weak_steps.iter().map(|x| x / f).collect();

@@ -12,7 +12,9 @@ pub use residues::{residues_doc, ResiduesDoc};
 pub use table::Table;
 
 use crate::model::ModelKind;
-use crate::vehicle::file::{check_keys, deserialize_tree, format_of, parse_tree, Section};
+use crate::vehicle::file::{
+    check_keys, deserialize_tree, format_of, parse_tree, read_text, Section,
+};
 use crate::vehicle::{InputError, Vehicle};
 use crate::Error;
 use serde::{Deserialize, Serialize};
@@ -130,10 +132,7 @@ pub fn parse_kinds(list: &[String]) -> Result<Vec<ModelKind>, Error> {
 pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
     let path = path.as_ref();
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| InputError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
+    let text = read_text(path)?;
     let (tree, _) = parse_tree(&file, &text, format_of(path))?;
     check_keys(&file, &tree, &STUDY, "")?;
     let study: Study = deserialize_tree(&file, tree)?;

@@ -371,15 +371,19 @@ pub(crate) fn deserialize_tree<D: serde::de::DeserializeOwned>(
     })
 }
 
+/// Read a text file; the error names it.
+pub(crate) fn read_text(path: &Path) -> Result<String, InputError> {
+    std::fs::read_to_string(path).map_err(|e| InputError::Io {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 /// Read and validate an aircraft file (TOML or JSON).
 pub fn load(path: impl AsRef<Path>) -> Result<Vehicle<f64>, InputError> {
     let path = path.as_ref();
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| InputError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    parse(&file, &text, format_of(path))
+    let text = read_text(path)?;
+    parse(&path.display().to_string(), &text, format_of(path))
 }
 
 /// The format a path's extension names, if any.

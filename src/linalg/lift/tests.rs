@@ -6,21 +6,7 @@ use crate::linalg::eigen::eigen;
 use nalgebra::{Const, Dyn, U1};
 use num_dual::{Dual2_64, Dual3_64, Dual64, DualDVec64, DualSVec64, HyperDual64};
 
-/// Tiny deterministic generator, uniform in [-1, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-    fn mat(&mut self, n: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(n, n, |_, _| self.next())
-    }
-}
+use crate::testutil::Lcg;
 
 /// `A(p) = sum_m p^m coef[m]`.
 struct Family {
@@ -31,7 +17,7 @@ impl Family {
     fn random(n: usize, seed: u64, degree: usize) -> Self {
         let mut rng = Lcg(seed);
         Self {
-            coef: (0..=degree).map(|_| rng.mat(n)).collect(),
+            coef: (0..=degree).map(|_| rng.mat(n, n)).collect(),
         }
     }
     fn n(&self) -> usize {
@@ -295,7 +281,7 @@ fn linalg_lift_gradients_match_separate_dual_runs() {
     let mut worst = 0.0_f64;
     for (n, seed) in CASES {
         let mut rng = Lcg(seed + 100);
-        let m: Vec<DMatrix<f64>> = (0..6).map(|_| rng.mat(n)).collect();
+        let m: Vec<DMatrix<f64>> = (0..6).map(|_| rng.mat(n, n)).collect();
         let e = eigen(&three_param(&m, q)).expect("eigen");
         let sv: [DualSVec64<3>; 3] =
             std::array::from_fn(|j| DualSVec64::<3>::from_re(q[j]).derivative(j));
@@ -410,7 +396,7 @@ fn linalg_lift_invariants_hold_in_all_components() {
 #[test]
 fn linalg_lift_f64_path_is_unchanged() {
     for (n, seed) in CASES {
-        let a = Lcg(seed).mat(n);
+        let a = Lcg(seed).mat(n, n);
         let e = eigen(&a).expect("eigen");
         let l = lift_all(&a, &e).expect("lift");
         for (i, p) in l.iter().enumerate() {
@@ -452,7 +438,7 @@ fn linalg_lift_conjugate_shortcut_matches_direct_lift() {
 /// `S diag-blocks S^-1` for a random, well-conditioned `S`.
 fn similar(blocks: &DMatrix<f64>, seed: u64) -> DMatrix<f64> {
     let n = blocks.nrows();
-    let s = DMatrix::identity(n, n) + Lcg(seed).mat(n) * 0.3;
+    let s = DMatrix::identity(n, n) + Lcg(seed).mat(n, n) * 0.3;
     let si = s.clone().try_inverse().expect("invertible");
     s * blocks * si
 }
@@ -476,7 +462,7 @@ fn linalg_lift_repeated_eigenvalue_is_a_typed_error() {
     let c = DMatrix::from_row_slice(2, 2, &[-1.0, 0.5, 0.0, -3.0]);
     let a0 = similar(&block_diag(&[b.clone(), b, c]), 5);
     let e = eigen(&a0).expect("semisimple: diagonalizable");
-    let a = a0.map(|x| Dual64::new(x, 0.0)) + Lcg(9).mat(6).map(|x| Dual64::new(0.0, x));
+    let a = a0.map(|x| Dual64::new(x, 0.0)) + Lcg(9).mat(6, 6).map(|x| Dual64::new(0.0, x));
     let each = lift_each(&a, &e).expect("valid input");
     let mut repeated = 0;
     for (i, r) in each.iter().enumerate() {
@@ -638,13 +624,13 @@ fn linalg_lift_nearly_defective_eigenvalue_is_a_typed_error() {
 
 #[test]
 fn linalg_lift_invalid_input_is_a_typed_error() {
-    let a = Lcg(1).mat(4);
+    let a = Lcg(1).mat(4, 4);
     let e = eigen(&a).expect("eigen");
     assert_eq!(
         lift_pair(&a, &e, 4).unwrap_err(),
         LinalgError::IndexOutOfRange { index: 4, len: 4 }
     );
-    let b = Lcg(2).mat(5);
+    let b = Lcg(2).mat(5, 5);
     assert!(matches!(
         lift_all(&b, &e),
         Err(LinalgError::DimensionMismatch {
@@ -653,7 +639,7 @@ fn linalg_lift_invalid_input_is_a_typed_error() {
             cols: 5
         })
     ));
-    let c = Lcg(3).mat(4);
+    let c = Lcg(3).mat(4, 4);
     assert!(matches!(
         lift_pair(&c, &e, 0),
         Err(LinalgError::MismatchedDecomposition { index: 0, .. })
