@@ -22,6 +22,17 @@ fn bench(c: &mut Criterion) {
             modes(&m).expect("eigen")
         })
     });
+    let np = v.params().len();
+    c.bench_function(
+        "maewing2 elastic: assemble in DualDVec64 (all parameters seeded)",
+        |b| {
+            b.iter(|| {
+                let vd: flexdyn::Vehicle<num_dual::DualDVec64> =
+                    v.lift(&mut |k, _, x| num_dual::DualDVec64::from_re(x).derivative(np, k));
+                assemble(black_box(&vd), ModelKind::Elastic).expect("model")
+            })
+        },
+    );
     let outputs: Vec<String> = [
         "phugoid",
         "short_period",

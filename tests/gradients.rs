@@ -138,3 +138,55 @@ fn unknown_names_are_errors() {
     .to_string();
     assert!(e.contains("unknown parameter `mass.Iyy`"), "{e}");
 }
+
+#[test]
+fn jacobian_first_order_formula_equals_bordered_lift() {
+    // jacobian() uses w dA v / (w v); the bordered lift of linalg::lift is
+    // the general-order path. For first derivatives they must agree to
+    // round-off (independent computations of the same quantity).
+    use flexdyn::linalg::lift_pair;
+    use num_dual::Dual64;
+    let v = flexdyn::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2.toml"
+    ))
+    .unwrap();
+    let m0 = assemble(&v, ModelKind::Elastic).unwrap();
+    let modal = modes(&m0).unwrap();
+    for param in [
+        "modes[0].CL_eta",
+        "mass.iyy",
+        "flight.speed",
+        "modes[2].CQ_etadot[1]",
+    ] {
+        let j = jacobian(
+            &v,
+            ModelKind::Elastic,
+            &["aeroelastic_1.re".into(), "aeroelastic_1.im".into()],
+            Some(&[param.to_string()]),
+        )
+        .unwrap();
+        let vd = v.lift(&mut |_, name, x| {
+            if name == param {
+                Dual64::from(x).derivative()
+            } else {
+                Dual64::from(x)
+            }
+        });
+        let md = assemble(&vd, ModelKind::Elastic).unwrap();
+        let p = modal.pole("aeroelastic_1").unwrap();
+        let lifted = lift_pair(&md.a, &modal.eigen, p.index).unwrap();
+        let (dre, dim) = (lifted.value.re.eps, lifted.value.im.eps);
+        let scale = dre.abs().max(dim.abs());
+        assert!(
+            (j.jac[(0, 0)] - dre).abs() < 1e-10 * scale,
+            "{param}: {} vs {dre}",
+            j.jac[(0, 0)]
+        );
+        assert!(
+            (j.jac[(1, 0)] - dim).abs() < 1e-10 * scale,
+            "{param}: {} vs {dim}",
+            j.jac[(1, 0)]
+        );
+    }
+}

@@ -13,13 +13,12 @@
 //! derivative `CL_alpha`, `CL_q`, `CM_alpha`, `CM_q`, `CL_<control>`,
 //! `CM_<control>` (paper Tables 6 and 12).
 
-use crate::analysis::modes;
-use crate::linalg::lift_pair;
+use crate::analysis::{modes, Modal};
 use crate::model::{assemble, sea_derivatives, ModelKind};
 use crate::vehicle::Vehicle;
 use crate::{Error, Scalar};
-use nalgebra::{Complex, DMatrix, Dyn, U1};
-use num_dual::DualDVec64;
+use nalgebra::{Complex, DMatrix, DVector, Dyn, U1};
+use num_dual::{Derivative, DualDVec64};
 use serde::Serialize;
 
 /// Values and exact Jacobian of named outputs with respect to named parameters.
@@ -172,6 +171,11 @@ pub fn jacobian(
             .collect::<Result<_, _>>()?,
     };
     let np = chosen.len();
+    let m0 = assemble(v, kind)?;
+    let modal = modes(&m0)?;
+    // One derivative direction per chosen parameter, one dual assembly, one
+    // lift per pole. (Blocks of DualSVec64<16> were measured slower: each
+    // block repeats the f64 bordered factorizations of every pole.)
     let mut slot = vec![None; registry.len()];
     for (pos, &k) in chosen.iter().enumerate() {
         slot[k] = Some(pos);
@@ -180,23 +184,77 @@ pub fn jacobian(
         Some(pos) => DualDVec64::from_re(x).derivative(np, pos),
         None => DualDVec64::from_re(x),
     });
-    let m0 = assemble(v, kind)?;
-    let modal = modes(&m0)?;
-    let md = assemble(&vd, kind)?;
-    let derivs = (kind != ModelKind::Elastic).then(|| sea_derivatives(&vd, &md));
-    let grad = |x: &DualDVec64| -> Vec<f64> {
-        x.eps
-            .clone()
-            .unwrap_generic(Dyn(np), U1)
-            .iter()
-            .copied()
-            .collect()
-    };
-    let mut values = Vec::with_capacity(outputs.len());
+    // First order: dlambda/dp = sum_kl P_kl dA_kl/dp with P = v w / (w v)
+    // (the classical w dA v / (w v), linalg::eig_derivative, accumulated
+    // over all parameters at once). Exact, and equal to round-off to the
+    // bordered lift of linalg::lift (tests/gradients.rs checks both), which
+    // costs far more in 89-direction duals.
+    let eig = &modal.eigen;
+    // dA/dp entries, extracted once for all poles
+    let mut da: Option<Vec<DVector<f64>>> = None;
+    let mut first_order =
+        |a: &DMatrix<DualDVec64>, i: usize| -> Result<Complex<DualDVec64>, Error> {
+            let n = eig.len();
+            let wv: Complex<f64> = (0..n).map(|k| eig.left[(i, k)] * eig.right[(k, i)]).sum();
+            let mut dre = DVector::<f64>::zeros(np);
+            let mut dim = DVector::<f64>::zeros(np);
+            let da = da.get_or_insert_with(|| {
+                // column-major: entry (k, l) at k + n l
+                a.iter()
+                    .map(|x| x.eps.clone().unwrap_generic(Dyn(np), U1))
+                    .collect()
+            });
+            for l in 0..n {
+                for k in 0..n {
+                    let p = eig.left[(i, k)] * eig.right[(l, i)] / wv;
+                    let g = &da[k + n * l];
+                    dre.axpy(p.re, g, 1.0);
+                    dim.axpy(p.im, g, 1.0);
+                }
+            }
+            let z = eig.values[i];
+            Ok(Complex::new(
+                DualDVec64::new(z.re, Derivative::some(dre)),
+                DualDVec64::new(z.im, Derivative::some(dim)),
+            ))
+        };
+    let ys = eval_outputs(v, &vd, kind, &modal, outputs, &mut first_order)?;
+    let values: Vec<f64> = ys.iter().map(|y| y.re).collect();
     let mut jac = DMatrix::<f64>::zeros(outputs.len(), np);
-    for (i, name) in outputs.iter().enumerate() {
-        let x: DualDVec64 = if let Some((mode, q)) = name.rsplit_once('.') {
-            let pole = modal.pole(mode).ok_or_else(|| {
+    for (i, y) in ys.iter().enumerate() {
+        let g = y.eps.clone().unwrap_generic(Dyn(np), U1);
+        for (j, gj) in g.iter().enumerate() {
+            jac[(i, j)] = *gj;
+        }
+    }
+    Ok(Jacobian {
+        outputs: outputs.to_vec(),
+        params: chosen.iter().map(|&k| registry[k].name.clone()).collect(),
+        param_values: chosen.iter().map(|&k| registry[k].value).collect(),
+        values,
+        jac,
+    })
+}
+
+/// Evaluate the named outputs on a vehicle lifted to `T`, using the f64
+/// modal data `modal` of the same vehicle (each pole lifted once).
+///
+/// `pole(a, index)` gives eigenvalue `index` of the dual model matrix `a`.
+fn eval_outputs<T: Scalar>(
+    v: &Vehicle<f64>,
+    vd: &Vehicle<T>,
+    kind: ModelKind,
+    modal: &Modal,
+    outputs: &[String],
+    pole: &mut dyn FnMut(&DMatrix<T>, usize) -> Result<Complex<T>, Error>,
+) -> Result<Vec<T>, Error> {
+    let md = assemble(vd, kind)?;
+    let derivs = (kind != ModelKind::Elastic).then(|| sea_derivatives(vd, &md));
+    let mut lifted: Vec<Option<Complex<T>>> = vec![None; modal.eigen.len()];
+    let mut out = Vec::with_capacity(outputs.len());
+    for name in outputs {
+        let x: T = if let Some((mode, q)) = name.rsplit_once('.') {
+            let p = modal.pole(mode).ok_or_else(|| {
                 let known: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
                 Error::usage(format!(
                     "output `{name}`: no mode `{mode}` in the {} model (modes: {})",
@@ -204,8 +262,11 @@ pub fn jacobian(
                     known.join(", ")
                 ))
             })?;
-            let lifted = lift_pair(&md.a, &modal.eigen, pole.index)?;
-            pole_quantity(&lifted.value, q).ok_or_else(|| {
+            let lambda = match &mut lifted[p.index] {
+                Some(z) => z,
+                slot => slot.insert(pole(&md.a, p.index)?),
+            };
+            pole_quantity(lambda, q).ok_or_else(|| {
                 Error::usage(format!(
                     "output `{name}`: unknown quantity `{q}` (expected re, im, wn, zeta or frequency_hz)"
                 ))
@@ -234,17 +295,7 @@ pub fn jacobian(
                 .map(|(_, x)| x)
                 .ok_or_else(|| Error::usage(format!("output `{name}`: unknown derivative")))?
         };
-        values.push(x.re);
-        let g = grad(&x);
-        for (j, gj) in g.iter().enumerate() {
-            jac[(i, j)] = *gj;
-        }
+        out.push(x);
     }
-    Ok(Jacobian {
-        outputs: outputs.to_vec(),
-        params: chosen.iter().map(|&k| registry[k].name.clone()).collect(),
-        param_values: chosen.iter().map(|&k| registry[k].value).collect(),
-        values,
-        jac,
-    })
+    Ok(out)
 }

@@ -13,7 +13,7 @@ pub mod expm;
 pub mod lift;
 pub mod zeros;
 
-pub use eigen::{eigen, Eigen, LinalgError};
+pub use eigen::{eig_derivative, eigen, Eigen, LinalgError};
 pub use expm::{expm, zoh};
 pub use lift::{
     lift_all, lift_all_with, lift_each, lift_each_with, lift_pair, lift_pair_with,

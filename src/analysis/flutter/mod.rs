@@ -462,22 +462,7 @@ fn continue_at<S: SpeedSystem>(
     Ok((e, j, dl, a))
 }
 
-/// First-order eigenvalue derivative `w_j dA v_j / (w_j v_j)` for a real
-/// perturbation `dA`.
-pub fn eig_derivative(e: &Eigen, j: usize, da: &DMatrix<f64>) -> Complex<f64> {
-    let n = e.len();
-    let mut s = Complex::new(0.0, 0.0);
-    let mut wv = Complex::new(0.0, 0.0);
-    for k in 0..n {
-        let mut dv = Complex::new(0.0, 0.0);
-        for l in 0..n {
-            dv += e.right[(l, j)] * da[(k, l)];
-        }
-        s += e.left[(j, k)] * dv;
-        wv += e.left[(j, k)] * e.right[(k, j)];
-    }
-    s / wv
-}
+pub use crate::linalg::eigen::eig_derivative;
 
 /// Safeguarded Newton (bisection fallback) on `Re lambda_b(V) = 0` inside
 /// the bracket `[speeds[k], speeds[k+1]]`, with eigenpair continuation from
