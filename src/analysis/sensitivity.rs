@@ -236,6 +236,9 @@ pub fn jacobian(
     })
 }
 
+/// Eigenvalue `index` of a dual model matrix.
+type PoleFn<'a, T> = dyn FnMut(&DMatrix<T>, usize) -> Result<Complex<T>, Error> + 'a;
+
 /// Evaluate the named outputs on a vehicle lifted to `T`, using the f64
 /// modal data `modal` of the same vehicle (each pole lifted once).
 ///
@@ -246,7 +249,7 @@ fn eval_outputs<T: Scalar>(
     kind: ModelKind,
     modal: &Modal,
     outputs: &[String],
-    pole: &mut dyn FnMut(&DMatrix<T>, usize) -> Result<Complex<T>, Error>,
+    pole: &mut PoleFn<'_, T>,
 ) -> Result<Vec<T>, Error> {
     let md = assemble(vd, kind)?;
     let derivs = (kind != ModelKind::Elastic).then(|| sea_derivatives(vd, &md));
