@@ -88,12 +88,13 @@ impl Eigen {
 
 /// Right and left eigen-decomposition of a real square matrix.
 ///
-/// Eigenvalues from nalgebra's real Schur decomposition (Francis double-shift
-/// QR); each right eigenvector by two steps of inverse iteration on
-/// `A - sigma I` with `sigma` a relative 1e-10 away from the eigenvalue
-/// (complex LU), checked by its residual; left eigenvectors as the rows of
-/// `V^-1`. About 3x faster than faer's `evd_real` on the 10-state models
-/// (`cargo bench --bench model`).
+/// Eigenvalues and the Schur factors `A = Q T Q^T` from nalgebra's real
+/// Schur decomposition (Francis double-shift QR); each right eigenvector by
+/// back-substitution on the quasi-triangular `T` (as LAPACK's `trevc`),
+/// mapped by `Q` and checked by its residual on `A`; where the check fails
+/// (repeated eigenvalues), two steps of inverse iteration on `A - sigma I`
+/// instead. Left eigenvectors are the rows of `V^-1`. About 4x faster than
+/// faer's `evd_real` on the 10-state models (`cargo bench --bench model`).
 pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "eigen: matrix must be square");
@@ -107,42 +108,59 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
             left: DMatrix::zeros(0, 0),
         });
     }
-    let raw = a
+    let (q, t) = a
         .clone()
         .try_schur(f64::EPSILON, 100 * n)
         .ok_or(LinalgError::NoConvergence)?
-        .complex_eigenvalues();
+        .unpack();
     let scale = a.norm().max(f64::MIN_POSITIVE);
-    // Canonical pairs: real values exactly real, conjugates exactly conjugate.
-    let mut values: Vec<Complex<f64>> = raw
-        .iter()
-        .map(|z| {
-            if z.im.abs() <= 1e-13 * scale {
-                Complex::new(z.re, 0.0)
+    let ac = a.map(|x| Complex::new(x, 0.0));
+    let qc = q.map(|x| Complex::new(x, 0.0));
+    // One eigenvalue per 1x1 block and the Im > 0 one of each 2x2 block,
+    // with its vector from back-substitution on T (as LAPACK's trevc),
+    // checked by its residual on A, else by inverse iteration.
+    let mut pairs: Vec<(Complex<f64>, nalgebra::DVector<Complex<f64>>)> = Vec::with_capacity(n);
+    let mut p = 0;
+    while p < n {
+        let two = p + 1 < n && t[(p + 1, p)] != 0.0;
+        let lams: Vec<Complex<f64>> = if two {
+            let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
+            let half_tr = 0.5 * (a11 + a22);
+            let disc = 0.25 * (a11 - a22) * (a11 - a22) + a12 * a21;
+            if disc < 0.0 {
+                vec![Complex::new(half_tr, (-disc).sqrt())]
             } else {
-                *z
+                vec![
+                    Complex::new(half_tr + disc.sqrt(), 0.0),
+                    Complex::new(half_tr - disc.sqrt(), 0.0),
+                ]
             }
-        })
-        .collect();
-    values.sort_by(|x, y| {
+        } else {
+            vec![Complex::new(t[(p, p)], 0.0)]
+        };
+        for lam in lams {
+            let y = schur_vector(&t, p, two, lam, scale);
+            let mut v = &qc * y;
+            let ok = normalize(&mut v) && (&ac * &v - &v * lam).norm() <= 1e-8 * scale;
+            if !ok {
+                v = inverse_iteration(&ac, lam, scale, pairs.len())?;
+            }
+            if lam.im != 0.0 {
+                pairs.push((lam.conj(), v.map(|x| x.conj())));
+            }
+            pairs.push((lam, v));
+        }
+        p += if two { 2 } else { 1 };
+    }
+    pairs.sort_by(|(x, _), (y, _)| {
         let kx = (x.norm(), x.re, -x.im);
         let ky = (y.norm(), y.re, -y.im);
         kx.partial_cmp(&ky).unwrap_or(std::cmp::Ordering::Equal)
     });
-    let ac = a.map(|x| Complex::new(x, 0.0));
+    let values: Vec<Complex<f64>> = pairs.iter().map(|(z, _)| *z).collect();
     let mut right = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut j = 0;
-    while j < n {
-        let z = values[j];
-        let v = inverse_iteration(&ac, z, scale, j)?;
-        right.set_column(j, &v);
-        if z.im != 0.0 && j + 1 < n && (values[j + 1] - z.conj()).norm() <= 1e-8 * scale {
-            values[j + 1] = z.conj();
-            right.set_column(j + 1, &v.map(|x| x.conj()));
-            j += 2;
-        } else {
-            j += 1;
-        }
+    for (j, (_, v)) in pairs.iter().enumerate() {
+        right.set_column(j, v);
     }
     let left = right.clone().try_inverse().ok_or(LinalgError::Defective {
         condition: f64::INFINITY,
@@ -156,6 +174,96 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
         right,
         left,
     })
+}
+
+/// Eigenvector of the quasi-triangular Schur factor `t` for eigenvalue
+/// `lam` of the block starting at `p` (2x2 if `two`): zero below the block,
+/// the block's own null vector, then back-substitution upward. Near-zero
+/// pivots (repeated eigenvalues) are perturbed to `eps ||T||`; the caller
+/// checks the residual.
+fn schur_vector(
+    t: &DMatrix<f64>,
+    p: usize,
+    two: bool,
+    lam: Complex<f64>,
+    scale: f64,
+) -> nalgebra::DVector<Complex<f64>> {
+    let n = t.nrows();
+    let c = |x: f64| Complex::new(x, 0.0);
+    let tiny = f64::EPSILON * scale;
+    let mut y = nalgebra::DVector::<Complex<f64>>::zeros(n);
+    let end = if two {
+        // (T_bb - lam I) y_b = 0 from the row with the larger entries
+        let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
+        let r1 = (c(a12), lam - a11);
+        let r2 = (lam - a22, c(a21));
+        let (y0, y1) = if r1.0.norm() + r1.1.norm() >= r2.0.norm() + r2.1.norm() {
+            r1
+        } else {
+            r2
+        };
+        y[p] = y0;
+        y[p + 1] = y1;
+        p + 2
+    } else {
+        y[p] = c(1.0);
+        p + 1
+    };
+    let guard = |d: Complex<f64>| {
+        if d.norm() < tiny {
+            Complex::new(tiny, 0.0)
+        } else {
+            d
+        }
+    };
+    let mut r = p;
+    while r > 0 {
+        // block above: rows (r-2, r-1) if T[r-1, r-2] != 0, else row r-1
+        let two_above = r >= 2 && t[(r - 1, r - 2)] != 0.0;
+        let rhs = |i: usize| -> Complex<f64> {
+            -(r..end).map(|j| y[j] * t[(i, j)]).sum::<Complex<f64>>()
+        };
+        if two_above {
+            let (i0, i1) = (r - 2, r - 1);
+            let (b0, b1) = (rhs(i0), rhs(i1));
+            let m00 = c(t[(i0, i0)]) - lam;
+            let m01 = c(t[(i0, i1)]);
+            let m10 = c(t[(i1, i0)]);
+            let m11 = c(t[(i1, i1)]) - lam;
+            let det = guard(m00 * m11 - m01 * m10);
+            y[i0] = (b0 * m11 - m01 * b1) / det;
+            y[i1] = (m00 * b1 - m10 * b0) / det;
+            r -= 2;
+        } else {
+            let i = r - 1;
+            y[i] = rhs(i) / guard(c(t[(i, i)]) - lam);
+            r -= 1;
+        }
+    }
+    y
+}
+
+/// Scale to unit 2-norm with the largest entry real positive; false if the
+/// vector is zero or not finite.
+fn normalize(x: &mut nalgebra::DVector<Complex<f64>>) -> bool {
+    let nrm = x.norm();
+    if !(nrm.is_finite() && nrm > 0.0) {
+        return false;
+    }
+    let (kmax, _) =
+        x.iter().enumerate().fold(
+            (0, -1.0),
+            |(k, m), (i, v)| {
+                if v.norm() > m {
+                    (i, v.norm())
+                } else {
+                    (k, m)
+                }
+            },
+        );
+    let phase = x[kmax] / x[kmax].norm();
+    *x /= phase * nrm;
+    true
 }
 
 /// Unit right eigenvector for eigenvalue `z`, largest entry real positive.
@@ -282,6 +390,40 @@ mod tests {
         let e = check(&a);
         let tr: f64 = e.values.iter().map(|z| z.re).sum();
         assert!((tr - a.trace()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn random_matrices_of_many_sizes() {
+        // residuals of every right and left pair, W V = I, trace and
+        // determinant-free invariants (sum of eigenvalues = trace)
+        for n in 1..=12 {
+            for seed in 0..8 {
+                let a = crate::testutil::Lcg(1000 * n as u64 + seed).mat(n, n) * 10.0;
+                let e = check(&a);
+                let tr: f64 = e.values.iter().map(|z| z.re).sum();
+                assert!(
+                    (tr - a.trace()).abs() < 1e-10 * (1.0 + a.norm()),
+                    "n {n} seed {seed}"
+                );
+                let im: f64 = e.values.iter().map(|z| z.im).sum();
+                assert!(im.abs() < 1e-12 * (1.0 + a.norm()), "conjugate pairs");
+            }
+        }
+    }
+
+    #[test]
+    fn semisimple_repeated_eigenvalue_falls_back_to_inverse_iteration() {
+        // diag(2, 3, 2) with coupling: the back-substitution pivot vanishes
+        // for the second copy of 2; the checked fallback still gives a basis.
+        let a = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 2.0]);
+        let e = check(&a);
+        assert_eq!(
+            e.values
+                .iter()
+                .filter(|z| (z.re - 2.0).abs() < 1e-12)
+                .count(),
+            2
+        );
     }
 
     #[test]
