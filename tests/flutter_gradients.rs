@@ -176,3 +176,44 @@ fn ks_is_max_shifted_and_bounded() {
     let n_terms = (speeds.len() * 6) as f64;
     assert!(mid <= lo + n_terms.ln() / 100.0 + 1e-3);
 }
+
+#[test]
+fn study_report_ranks_the_critical_flutter_speed_sensitivities() {
+    // The mAEWing1 study's flutter section reports d V*/dp of the BFF point
+    // in kt: it must equal point_gradient (analysis units ft/s converted by
+    // 1 kt = 1.68781 ft/s), be sorted by |normalized|, and name the BFF branch.
+    let s = flexdyn::study::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing1/study.toml"
+    ))
+    .unwrap();
+    let (results, report) = flexdyn::study::run(&s).unwrap();
+    assert!(report.contains("Sensitivity of the critical flutter speed"));
+    let cs = results
+        .flutter
+        .as_ref()
+        .unwrap()
+        .critical_sensitivity
+        .as_ref()
+        .unwrap();
+    assert_eq!(cs.branch, "aeroelastic_1");
+    assert!((cs.speed - 64.06).abs() < 0.01, "{}", cs.speed);
+    let v = &s.vehicle;
+    let g = point_gradient(v, ModelKind::Elastic, &bff(v)).unwrap();
+    let fps_per_kt = flexdyn::vehicle::units::FPS_PER_KT;
+    for e in &cs.sensitivities {
+        let k = g.names.iter().position(|n| n == &e.param).unwrap();
+        // the two sweeps refine the crossing to different tolerances (1e-7 kt
+        // vs the default), which moves the gradient by ~1e-9 relative
+        assert!(
+            (e.derivative - g.speed[k] / fps_per_kt).abs() <= 1e-7 * (1.0 + e.derivative.abs()),
+            "{}: {} vs {}",
+            e.param,
+            e.derivative,
+            g.speed[k] / fps_per_kt
+        );
+    }
+    for w in cs.sensitivities.windows(2) {
+        assert!(w[0].normalized.abs() >= w[1].normalized.abs());
+    }
+}

@@ -102,8 +102,24 @@ pub struct FlutterDoc {
     pub points: Vec<PointDoc>,
     pub tracked: BranchesDoc,
     pub rigid: RigidDoc,
+    /// Study reports only: exact sensitivity of the first destabilizing
+    /// flutter point (the critical one) to every parameter.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_sensitivity: Option<CriticalSensitivity>,
     #[serde(skip)]
     unit: SpeedUnit,
+    /// The elastic crossings in analysis units (for gradients).
+    #[serde(skip)]
+    raw_points: Vec<InstabilityPoint>,
+}
+
+/// Sensitivity of the critical flutter point: `dV*/dp` (in the document's
+/// speed unit) and `(p / V*) dV*/dp`, largest first.
+#[derive(Debug, Clone, Serialize)]
+pub struct CriticalSensitivity {
+    pub branch: String,
+    pub speed: f64,
+    pub sensitivities: Vec<crate::analysis::sensitivity::SensitivityEntry>,
 }
 
 fn point_doc(p: &InstabilityPoint, f: f64, unit: SpeedUnit) -> PointDoc {
@@ -164,7 +180,9 @@ pub fn flutter_doc(
             model: "rigid",
             points: rg.points.iter().map(|p| point_doc(p, f, unit)).collect(),
         },
+        critical_sensitivity: None,
         unit,
+        raw_points: el.points.clone(),
     })
 }
 
@@ -426,6 +444,42 @@ pub(crate) const FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::f
     children: &[("paper", &PAPER_FLUTTER_KEYS)],
 };
 
+/// Gradient of the first destabilizing flutter point, ranked; `None` when
+/// there is no flutter in range.
+fn critical_sensitivity(
+    v: &Vehicle<f64>,
+    doc: &FlutterDoc,
+) -> Result<Option<CriticalSensitivity>, Error> {
+    let Some(p) = doc.raw_points.iter().find(|p| {
+        p.kind == PointKind::Flutter && p.direction == Direction::Destabilizing && p.converged
+    }) else {
+        return Ok(None);
+    };
+    let g = crate::analysis::flutter::point_gradient(v, ModelKind::Elastic, p)?;
+    let f = doc.unit.to_file(v.units);
+    let values: Vec<f64> = v.params().iter().map(|q| q.value).collect();
+    let mut sensitivities: Vec<crate::analysis::sensitivity::SensitivityEntry> = g
+        .names
+        .iter()
+        .zip(&g.speed)
+        .zip(&values)
+        .map(
+            |((name, d), x)| crate::analysis::sensitivity::SensitivityEntry {
+                param: name.clone(),
+                value: *x,
+                derivative: d / f,
+                normalized: x / p.speed * d,
+            },
+        )
+        .collect();
+    sensitivities.sort_by(|a, b| b.normalized.abs().total_cmp(&a.normalized.abs()));
+    Ok(Some(CriticalSensitivity {
+        branch: p.branch.clone(),
+        speed: p.speed / f,
+        sensitivities,
+    }))
+}
+
 impl FlutterSpec {
     /// Run the section: the document, its Markdown and the paper comparison
     /// (first destabilizing flutter point on each named branch).
@@ -480,6 +534,39 @@ impl FlutterSpec {
         md.push_str(
             "![velocity root locus](root_locus.svg)\n\n![V-g](v_g.svg)\n\n![V-f](v_f.svg)\n\n",
         );
+        let mut doc = doc;
+        if let Some(cs) = critical_sensitivity(v, &doc)? {
+            md.push_str(&format!(
+                "### Sensitivity of the critical flutter speed\n\nExact derivatives (implicit \
+                 function theorem through the lifted critical eigenvalue) of the {} crossing at \
+                 {:.3} {u}; the 10 largest normalized sensitivities `(p / V*) dV*/dp`.\n\n",
+                cs.branch, cs.speed
+            ));
+            let rows = cs
+                .sensitivities
+                .iter()
+                .take(10)
+                .map(|e| {
+                    vec![
+                        e.param.clone(),
+                        format!("{}", e.value),
+                        format!("{:.4e}", e.derivative),
+                        format!("{:+.4}", e.normalized),
+                    ]
+                })
+                .collect();
+            let header = [
+                "Parameter",
+                "Value",
+                &format!("dV*/dp ({u} per unit)"),
+                "(p/V*) dV*/dp",
+            ]
+            .map(String::from)
+            .to_vec();
+            md.push_str(&Table { header, rows }.to_markdown());
+            md.push_str("\n\n");
+            doc.critical_sensitivity = Some(cs);
+        }
         Ok((doc, md, cmp))
     }
 }
