@@ -7,18 +7,20 @@
 //! by the bordered-system iteration of [`crate::linalg::lift`]. No finite
 //! differences anywhere: derivatives are exact to round-off.
 //!
-//! Outputs are named `<mode>.<quantity>` with quantity `re`, `im`, `wn`,
+//! Outputs are model-matrix entries by name (`A[alpha,q]`, `B[q,delta_4]`,
+//! `C[q_cb,etadot_1]`, `D[...]`), or `<mode>.<quantity>` with quantity `re`, `im`, `wn`,
 //! `zeta` or `frequency_hz` (e.g. `short_period.zeta`,
 //! `aeroelastic_1.wn`), or, for the rigid and SEA models, a non-dimensional
 //! derivative `CL_alpha`, `CL_q`, `CM_alpha`, `CM_q`, `CL_<control>`,
 //! `CM_<control>` (paper Tables 6 and 12).
 
 use crate::analysis::{modes, Modal};
+use crate::linalg::lift_pair;
 use crate::model::{assemble, sea_derivatives, ModelKind};
 use crate::vehicle::Vehicle;
 use crate::{Error, Scalar};
 use nalgebra::{Complex, DMatrix, DVector, Dyn, U1};
-use num_dual::{Derivative, DualDVec64};
+use num_dual::{Derivative, DualDVec64, HyperDual64};
 use serde::Serialize;
 
 /// Values and exact Jacobian of named outputs with respect to named parameters.
@@ -256,7 +258,9 @@ fn eval_outputs<T: Scalar>(
     let mut lifted: Vec<Option<Complex<T>>> = vec![None; modal.eigen.len()];
     let mut out = Vec::with_capacity(outputs.len());
     for name in outputs {
-        let x: T = if let Some((mode, q)) = name.rsplit_once('.') {
+        let x: T = if let Some(x) = matrix_entry(&md, name)? {
+            x
+        } else if let Some((mode, q)) = name.rsplit_once('.') {
             let p = modal.pole(mode).ok_or_else(|| {
                 let known: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
                 Error::usage(format!(
@@ -299,6 +303,85 @@ fn eval_outputs<T: Scalar>(
                 .ok_or_else(|| Error::usage(format!("output `{name}`: unknown derivative")))?
         };
         out.push(x);
+    }
+    Ok(out)
+}
+
+/// `A[row,col]`, `B[state,input]`, `C[output,state]`, `D[output,input]` of
+/// the model, by state, input and output names (`None`: not a matrix name).
+fn matrix_entry<T: Scalar>(
+    m: &crate::model::StateSpace<T>,
+    name: &str,
+) -> Result<Option<T>, Error> {
+    let Some((mat, rest)) = name.split_once('[') else {
+        return Ok(None);
+    };
+    let (matrix, rows, cols) = match mat {
+        "A" => (&m.a, &m.states, &m.states),
+        "B" => (&m.b, &m.states, &m.inputs),
+        "C" => (&m.c, &m.outputs, &m.states),
+        "D" => (&m.d, &m.outputs, &m.inputs),
+        _ => return Ok(None),
+    };
+    let inner = rest.strip_suffix(']').unwrap_or(rest);
+    let bad = || {
+        Error::usage(format!(
+            "output `{name}`: expected {mat}[row,column] with row in ({}) and column in ({})",
+            rows.join(", "),
+            cols.join(", ")
+        ))
+    };
+    let (r, c) = inner.split_once(',').ok_or_else(bad)?;
+    let i = rows.iter().position(|x| x == r.trim()).ok_or_else(bad)?;
+    let j = cols.iter().position(|x| x == c.trim()).ok_or_else(bad)?;
+    Ok(Some(matrix[(i, j)].clone()))
+}
+
+/// Exact Hessians `d2 y / dp_j dp_k` of `outputs` w.r.t. `params`, one
+/// matrix per output: each pair of parameters is seeded in a `HyperDual64`
+/// and every pole lifted with two bordered-system passes
+/// ([`crate::linalg::lift`]), which gives exact second derivatives. Costs
+/// `p (p + 1) / 2` analyses: pick the parameters.
+pub fn hessian(
+    v: &Vehicle<f64>,
+    kind: ModelKind,
+    outputs: &[String],
+    params: &[String],
+) -> Result<Vec<DMatrix<f64>>, Error> {
+    let registry = v.params();
+    let idx: Vec<usize> = params
+        .iter()
+        .map(|name| {
+            registry
+                .iter()
+                .position(|p| &p.name == name)
+                .ok_or_else(|| Error::usage(format!("unknown parameter `{name}`")))
+        })
+        .collect::<Result<_, _>>()?;
+    let modal = modes(&assemble(v, kind)?)?;
+    let np = idx.len();
+    let mut out = vec![DMatrix::<f64>::zeros(np, np); outputs.len()];
+    let mut lift = |a: &DMatrix<HyperDual64>, i: usize| -> Result<Complex<HyperDual64>, Error> {
+        Ok(lift_pair(a, &modal.eigen, i)?.value)
+    };
+    for j in 0..np {
+        for k in j..np {
+            let vd: Vehicle<HyperDual64> = v.lift(&mut |q, _, x| {
+                let mut h = HyperDual64::from_re(x);
+                if q == idx[j] {
+                    h = h.derivative1();
+                }
+                if q == idx[k] {
+                    h = h.derivative2();
+                }
+                h
+            });
+            let ys = eval_outputs(v, &vd, kind, &modal, outputs, &mut lift)?;
+            for (o, y) in ys.iter().enumerate() {
+                out[o][(j, k)] = y.eps1eps2;
+                out[o][(k, j)] = y.eps1eps2;
+            }
+        }
     }
     Ok(out)
 }
