@@ -190,3 +190,39 @@ fn jacobian_first_order_formula_equals_bordered_lift() {
         );
     }
 }
+
+#[test]
+fn study_sensitivity_section_reports_the_exact_jacobian() {
+    let s = flexdyn::study::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2/study.toml"
+    ))
+    .unwrap();
+    let (results, report) = flexdyn::study::run(&s).unwrap();
+    assert!(report.contains("## Sensitivities") && report.contains("sensitivity_2.svg"));
+    let doc = results.sensitivity.as_ref().unwrap();
+    let names: Vec<String> = doc.outputs.iter().map(|o| o.name.clone()).collect();
+    let j = jacobian(&s.vehicle, ModelKind::Elastic, &names, None)
+        .unwrap()
+        .ranked();
+    for (a, b) in doc.outputs.iter().zip(&j) {
+        assert_eq!(a.value, b.value);
+        assert_eq!(a.sensitivities[0].param, b.sensitivities[0].param);
+        assert_eq!(a.sensitivities[0].derivative, b.sensitivities[0].derivative);
+    }
+    // the value is the elastic model's pole at the file speed (Table 10 case)
+    let zeta = results
+        .analyze
+        .as_ref()
+        .unwrap()
+        .models
+        .iter()
+        .find(|m| m.kind == ModelKind::Elastic)
+        .unwrap()
+        .poles
+        .iter()
+        .find(|p| p.mode == "aeroelastic_1")
+        .unwrap()
+        .zeta;
+    assert!((doc.outputs[1].value - zeta).abs() < 1e-12);
+}

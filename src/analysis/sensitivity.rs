@@ -342,6 +342,22 @@ fn matrix_entry<T: Scalar>(
 /// and every pole lifted with two bordered-system passes
 /// ([`crate::linalg::lift`]), which gives exact second derivatives. Costs
 /// `p (p + 1) / 2` analyses: pick the parameters.
+///
+/// ```
+/// use flexdyn::analysis::sensitivity::{hessian, jacobian};
+/// use flexdyn::model::ModelKind;
+/// let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+/// let out = vec!["aeroelastic_1.zeta".to_string()];
+/// let ps = vec!["flight.speed".to_string(), "modes[0].frequency_hz".to_string()];
+/// let h = hessian(&v, ModelKind::Elastic, &out, &ps)?;
+/// assert_eq!(h[0].shape(), (2, 2));
+/// assert_eq!(h[0][(0, 1)], h[0][(1, 0)]); // symmetric
+/// // d2 zeta / dV2 agrees with a difference of exact gradients
+/// let g = |s: f64| jacobian(&v.with_param("flight.speed", s).unwrap(), ModelKind::Elastic, &out, Some(&ps[..1])).unwrap().jac[(0, 0)];
+/// let fd = (g(85.3 + 0.01) - g(85.3 - 0.01)) / 0.02;
+/// assert!((h[0][(0, 0)] - fd).abs() < 1e-6 * fd.abs());
+/// # Ok::<(), flexdyn::Error>(())
+/// ```
 pub fn hessian(
     v: &Vehicle<f64>,
     kind: ModelKind,

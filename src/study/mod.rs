@@ -5,6 +5,7 @@
 pub mod analyze;
 pub mod flutter;
 pub mod residues;
+pub mod sensitivity;
 pub mod table;
 
 pub use analyze::{analyze, AnalyzeDoc};
@@ -35,6 +36,7 @@ pub struct Study {
     pub aircraft: PathBuf,
     pub analyze: Option<AnalyzeSpec>,
     pub flutter: Option<flutter::FlutterSpec>,
+    pub sensitivity: Option<sensitivity::SensitivitySpec>,
 }
 
 /// `[analyze]`: which models, speed overrides, and paper values to compare.
@@ -100,8 +102,13 @@ const STUDY: Section = Section {
         "aircraft",
         "analyze",
         "flutter",
+        "sensitivity",
     ],
-    children: &[("analyze", &ANALYZE), ("flutter", &flutter::FLUTTER_KEYS)],
+    children: &[
+        ("analyze", &ANALYZE),
+        ("flutter", &flutter::FLUTTER_KEYS),
+        ("sensitivity", &sensitivity::SENSITIVITY_KEYS),
+    ],
 };
 
 /// A study with its aircraft loaded.
@@ -185,6 +192,8 @@ pub struct StudyResults {
     pub paper_comparison: Vec<Comparison>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub flutter: Option<flutter::FlutterDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<sensitivity::SensitivityDoc>,
 }
 
 /// One paper value next to flexdyn's.
@@ -226,6 +235,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         analyze: None,
         paper_comparison: vec![],
         flutter: None,
+        sensitivity: None,
     };
     if let Some(spec) = &s.study.analyze {
         let kinds = parse_kinds(&spec.models)?;
@@ -252,6 +262,11 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         md.push_str(&text);
         results.paper_comparison.extend(cmp);
         results.flutter = Some(doc);
+    }
+    if let Some(spec) = &s.study.sensitivity {
+        let (doc, text) = spec.run(v)?;
+        md.push_str(&text);
+        results.sensitivity = Some(doc);
     }
     Ok((results, md))
 }
@@ -370,6 +385,9 @@ pub fn write_outputs(dir: &Path, results: &StudyResults, report: &str) -> Result
     std::fs::write(&jp, json).map_err(|e| werr(&jp, e))?;
     if let Some(f) = &results.flutter {
         f.write_plots(dir)?;
+    }
+    if let Some(sv) = &results.sensitivity {
+        sv.write_plots(dir)?;
     }
     Ok(())
 }
