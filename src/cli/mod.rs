@@ -112,6 +112,26 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Transfer function of one input-output pair: poles, transmission zeros, gain, factored form.
+    Tf {
+        /// Aircraft file (TOML or JSON).
+        file: PathBuf,
+        /// Output name, e.g. `theta` or `q_cb`.
+        #[arg(long)]
+        output: String,
+        /// Input name, e.g. `delta_4`.
+        #[arg(long)]
+        input: String,
+        /// Model(s): rigid, elastic, sea or all (comma-separated).
+        #[arg(long, default_value = "all")]
+        model: String,
+        /// Flight speed, in the file's speed unit, or in knots with a `kt` suffix.
+        #[arg(long)]
+        speed: Option<String>,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a study file and write out/<study>/report.md and results.json.
     Run {
         /// Study file (TOML).
@@ -288,6 +308,55 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 print_json(&doc)
             } else {
                 emit(&doc.to_text());
+                Ok(())
+            }
+        }
+        Command::Tf {
+            file,
+            output,
+            input,
+            model,
+            speed,
+            json,
+        } => {
+            let v = vehicle::load(&file)?;
+            let kinds = parse_models(&model)?;
+            let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
+            let veh = match speed {
+                Some(s) => v.at_speed(s),
+                None => v.clone(),
+            };
+            let mut models = Vec::new();
+            let mut text = format!(
+                "{}: {output}/{input} at V = {} {}; [a] = (s + a), [zeta, omega] = (s^2 + 2 zeta omega s + omega^2)\n\n",
+                v.name,
+                veh.flight.speed,
+                v.units.speed()
+            );
+            for kind in kinds {
+                let m = crate::model::assemble(&veh, kind)?;
+                let tf = crate::analysis::transfer_function(&m, &output, &input)?;
+                text.push_str(&format!(
+                    "{:<28} {}\n{:<28} DC gain {}\n",
+                    kind.title(),
+                    tf.factored(),
+                    "",
+                    tf.dc_gain
+                        .map(|g| format!("{g:.6}"))
+                        .unwrap_or_else(|| "- (pole at the origin)".into())
+                ));
+                models.push(serde_json::json!({"kind": kind, "speed": m.speed, "density": m.density, "tf": tf, "factored": tf.factored()}));
+            }
+            if json {
+                print_json(&serde_json::json!({
+                    "aircraft": v.name,
+                    "units": v.units.name(),
+                    "output": output,
+                    "input": input,
+                    "models": models,
+                }))
+            } else {
+                emit(&text);
                 Ok(())
             }
         }

@@ -1,0 +1,155 @@
+//! Transfer functions: the factored form reproduces C (sI - A)^-1 B, and
+//! mAEWing2's pitch-attitude transfer functions for delta_4 against paper
+//! Table 13:
+//!   rigid (93.2 ft/s): -65.67[7.28][0.09] / [0.60, 11.49][0.085, 0.40]
+//!   SEA   (92.3 ft/s): -64.5[10.78][0.092] / [0.76, 11.90][0.09, 0.36]
+
+use flexdyn::analysis::transfer_function;
+use flexdyn::model::{assemble, ModelKind};
+use nalgebra::{Complex, DMatrix};
+
+fn maewing2() -> flexdyn::Vehicle<f64> {
+    flexdyn::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2.toml"
+    ))
+    .unwrap()
+}
+
+fn g_direct(
+    m: &flexdyn::model::StateSpace<f64>,
+    k: usize,
+    j: usize,
+    s: Complex<f64>,
+) -> Complex<f64> {
+    let n = m.n_states();
+    let a = m.a.map(|x| Complex::new(x, 0.0));
+    let si = DMatrix::<Complex<f64>>::identity(n, n) * s - a;
+    let b = m.b.column(j).map(|x| Complex::new(x, 0.0));
+    let x = si.lu().solve(&b).unwrap();
+    (0..n).map(|i| x[i] * m.c[(k, i)]).sum::<Complex<f64>>() + m.d[(k, j)]
+}
+
+fn polyval(p: &[f64], s: Complex<f64>) -> Complex<f64> {
+    p.iter().fold(Complex::new(0.0, 0.0), |acc, c| acc * s + c)
+}
+
+#[test]
+fn polynomial_form_reproduces_the_state_space_model() {
+    // Independent check of zeros, poles and gain: N(s)/D(s) against a
+    // complex LU solve of (sI - A) at test frequencies, for several pairs
+    // of both aircraft (relative error < 1e-8).
+    for (file, out, inp) in [
+        ("maewing2.toml", "theta", "delta_4"),
+        ("maewing2.toml", "q", "delta_2"),
+        ("maewing1.toml", "q_cb", "delta_3"),
+        ("maewing1.toml", "alpha", "delta_1"),
+    ] {
+        let v = flexdyn::vehicle::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR")))
+            .unwrap();
+        for kind in ModelKind::ALL {
+            let m = assemble(&v, kind).unwrap();
+            let tf = transfer_function(&m, out, inp).unwrap();
+            let (k, j) = (m.output_index(out).unwrap(), m.input_index(inp).unwrap());
+            for s in [
+                Complex::new(0.3, 2.0),
+                Complex::new(-1.0, 15.0),
+                Complex::new(5.0, 60.0),
+            ] {
+                let g = g_direct(&m, k, j, s);
+                let r = polyval(&tf.numerator, s) / polyval(&tf.denominator, s);
+                assert!(
+                    (r - g).norm() < 1e-8 * g.norm(),
+                    "{file} {kind:?} {out}/{inp} at {s}: {r} vs {g}"
+                );
+            }
+            if let Some(dc) = tf.dc_gain {
+                let r = polyval(&tf.numerator, Complex::new(0.0, 0.0))
+                    / polyval(&tf.denominator, Complex::new(0.0, 0.0));
+                // q/delta has a zero at the origin (q = s theta): dc ~ 1e-16
+                assert!(
+                    (r.re - dc).abs() < 1e-8 * dc.abs() + 1e-10,
+                    "{file} {kind:?} dc {} vs {dc}; {}",
+                    r.re,
+                    tf.factored()
+                );
+            }
+        }
+    }
+}
+
+fn real_zeros(tf: &flexdyn::analysis::TransferFunction) -> Vec<f64> {
+    tf.zeros
+        .iter()
+        .filter(|z| z.im == 0.0)
+        .map(|z| -z.re)
+        .collect()
+}
+
+#[test]
+fn table13_rigid_pitch_attitude_for_delta_4() {
+    let v = maewing2().at_speed(93.2);
+    let tf =
+        transfer_function(&assemble(&v, ModelKind::Rigid).unwrap(), "theta", "delta_4").unwrap();
+    // two real zeros (paper [7.28][0.09]): within 3 %, and 0.01 absolute
+    // for the small one (printed with one significant digit)
+    let z = real_zeros(&tf);
+    assert_eq!(z.len(), 2, "{}", tf.factored());
+    assert!((z[0] - 7.28).abs() < 0.03 * 7.28, "{}", tf.factored());
+    assert!((z[1] - 0.09).abs() < 0.01, "{}", tf.factored());
+    // denominator [0.60, 11.49][0.085, 0.40]
+    assert_eq!(tf.poles.len(), 2);
+    assert!(
+        (tf.poles[0].wn - 11.49).abs() < 0.02 * 11.49 && (tf.poles[0].zeta - 0.60).abs() < 0.02
+    );
+    assert!((tf.poles[1].wn - 0.40).abs() < 0.03 * 0.40 && (tf.poles[1].zeta - 0.085).abs() < 0.01);
+    // gain: K = M_delta = qbar S cbar CM_delta / Iyy (relative degree 2).
+    // The paper's 65.67 is for Schmidt's Iyy = 1.011 slug ft^2
+    // (REFERENCE-DATA.md); flexdyn uses the VT FEM 0.8725. Scaled to the
+    // paper's inertia, |K| is within 5 %. (Table 13's sign convention for
+    // "-delta_4" is not stated; the magnitude is compared.)
+    let k_paper_inertia = tf.gain.abs() * 0.8725 / 1.011;
+    assert!(
+        (k_paper_inertia - 65.67).abs() < 0.05 * 65.67,
+        "{}",
+        tf.gain
+    );
+}
+
+#[test]
+fn table13_sea_pitch_attitude_for_delta_4() {
+    let v = maewing2().at_speed(92.3);
+    let tf = transfer_function(&assemble(&v, ModelKind::Sea).unwrap(), "theta", "delta_4").unwrap();
+    // zeros [10.78][0.092]: the large zero is proportional to CL_alpha (paper
+    // Sec. VI.D), which the SEA rebuild gets 5 % low (Table 12): within 5 %.
+    let z = real_zeros(&tf);
+    assert_eq!(z.len(), 2, "{}", tf.factored());
+    assert!((z[0] - 10.78).abs() < 0.05 * 10.78, "{}", tf.factored());
+    assert!((z[1] - 0.092).abs() < 0.005, "{}", tf.factored());
+    // and the paper's finding: the SEA large zero exceeds the rigid one
+    let rigid = transfer_function(
+        &assemble(&maewing2().at_speed(93.2), ModelKind::Rigid).unwrap(),
+        "theta",
+        "delta_4",
+    )
+    .unwrap();
+    assert!(z[0] > 1.3 * real_zeros(&rigid)[0]);
+    let k_paper_inertia = tf.gain.abs() * 0.8725 / 1.011;
+    assert!((k_paper_inertia - 64.5).abs() < 0.05 * 64.5, "{}", tf.gain);
+}
+
+#[test]
+fn unknown_names_are_errors() {
+    let m = assemble(&maewing2(), ModelKind::Rigid).unwrap();
+    let e = transfer_function(&m, "theta", "delta_9")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("unknown input `delta_9`") && e.contains("delta_4"),
+        "{e}"
+    );
+    let e = transfer_function(&m, "q_cb", "delta_4")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown output `q_cb`"), "{e}");
+}
