@@ -226,3 +226,53 @@ fn study_sensitivity_section_reports_the_exact_jacobian() {
         .zeta;
     assert!((doc.outputs[1].value - zeta).abs() < 1e-12);
 }
+
+#[test]
+fn residue_magnitude_gradients_match_finite_differences() {
+    // |R| of paper Eq. 46 for the Table 11 case (q_cb from L4-R4 on the
+    // calibrated mAEWing2 file), exact through the lifted eigenvectors,
+    // against Richardson differences of f64 analysis::residues.
+    let v = flexdyn::vehicle::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2_calibrated.toml"
+    ))
+    .unwrap();
+    let outs: Vec<String> = ["short_period", "aeroelastic_1", "aeroelastic_3"]
+        .iter()
+        .map(|m| format!("residue(q_cb,delta_4,{m})"))
+        .collect();
+    let j = jacobian(&v, ModelKind::Elastic, &outs, None).unwrap();
+    let f = |v: &flexdyn::Vehicle<f64>, mode: &str| -> f64 {
+        let m = assemble(v, ModelKind::Elastic).unwrap();
+        let modal = modes(&m).unwrap();
+        flexdyn::analysis::residues(&m, &modal, "q_cb", &["delta_4".to_string()])
+            .unwrap()
+            .into_iter()
+            .find(|r| r.mode == mode)
+            .unwrap()
+            .magnitude
+    };
+    for (i, out) in outs.iter().enumerate() {
+        let mode = out.trim_end_matches(')').rsplit(',').next().unwrap();
+        assert!((j.values[i] - f(&v, mode)).abs() < 1e-9 * j.values[i]);
+        let gscale: f64 = (0..j.params.len())
+            .map(|k| (j.jac[(i, k)] * j.param_values[k].abs().max(1e-2)).abs())
+            .fold(0.0, f64::max);
+        for (k, p) in j.params.iter().enumerate() {
+            let x = j.param_values[k];
+            let h = 1e-3 * x.abs().max(1e-2);
+            let d = |h: f64| {
+                (f(&v.with_param(p, x + h).unwrap(), mode)
+                    - f(&v.with_param(p, x - h).unwrap(), mode))
+                    / (2.0 * h)
+            };
+            let fd = (4.0 * d(h / 2.0) - d(h)) / 3.0;
+            let err = (j.jac[(i, k)] - fd).abs() * x.abs().max(1e-2);
+            assert!(
+                err <= 1e-6 * gscale,
+                "d{out}/d{p}: exact {:e} vs FD {fd:e}",
+                j.jac[(i, k)]
+            );
+        }
+    }
+}

@@ -7,7 +7,8 @@
 //! by the bordered-system iteration of [`crate::linalg::lift`]. No finite
 //! differences anywhere: derivatives are exact to round-off.
 //!
-//! Outputs are model-matrix entries by name (`A[alpha,q]`, `B[q,delta_4]`,
+//! Outputs are impulse-residue magnitudes `residue(q_cb,delta_4,aeroelastic_1)`
+//! (paper Eq. 46), model-matrix entries by name (`A[alpha,q]`, `B[q,delta_4]`,
 //! `C[q_cb,etadot_1]`, `D[...]`), or `<mode>.<quantity>` with quantity `re`, `im`, `wn`,
 //! `zeta` or `frequency_hz` (e.g. `short_period.zeta`,
 //! `aeroelastic_1.wn`), or, for the rigid and SEA models, a non-dimensional
@@ -260,6 +261,8 @@ fn eval_outputs<T: Scalar>(
     for name in outputs {
         let x: T = if let Some(x) = matrix_entry(&md, name)? {
             x
+        } else if let Some(spec) = name.strip_prefix("residue(") {
+            residue_magnitude(&md, modal, kind, name, spec)?
         } else if let Some((mode, q)) = name.rsplit_once('.') {
             let p = modal.pole(mode).ok_or_else(|| {
                 let known: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
@@ -400,4 +403,50 @@ pub fn hessian(
         }
     }
     Ok(out)
+}
+
+/// `|R_kij| = |(c_k v_i)(w_i b_j)|` (paper Eq. 46) in `T`, for an output
+/// named `residue(<output>,<input>,<mode>)`: the eigenpair is lifted to `T`
+/// by [`lift_pair`], so the derivatives include the eigenvector
+/// sensitivities (the product is independent of the eigenvector scaling).
+fn residue_magnitude<T: Scalar>(
+    md: &crate::model::StateSpace<T>,
+    modal: &Modal,
+    kind: ModelKind,
+    name: &str,
+    spec: &str,
+) -> Result<T, Error> {
+    let bad = |what: String| Error::usage(format!("output `{name}`: {what}"));
+    let inner = spec
+        .strip_suffix(')')
+        .ok_or_else(|| bad("expected residue(<output>,<input>,<mode>)".into()))?;
+    let parts: Vec<&str> = inner.split(',').map(str::trim).collect();
+    let [out, inp, mode] = parts[..] else {
+        return Err(bad("expected residue(<output>,<input>,<mode>)".into()));
+    };
+    let k = md.output_index(out).ok_or_else(|| {
+        bad(format!(
+            "unknown output `{out}` (valid: {})",
+            md.outputs.join(", ")
+        ))
+    })?;
+    let j = md.input_index(inp).ok_or_else(|| {
+        bad(format!(
+            "unknown input `{inp}` (valid: {})",
+            md.inputs.join(", ")
+        ))
+    })?;
+    let p = modal
+        .pole(mode)
+        .ok_or_else(|| bad(format!("no mode `{mode}` in the {} model", kind.name())))?;
+    let pair = lift_pair(&md.a, &modal.eigen, p.index)?;
+    let n = md.n_states();
+    let zero = Complex::new(T::zero(), T::zero());
+    let (mut cv, mut wb) = (zero.clone(), zero);
+    for l in 0..n {
+        cv += pair.right[l].clone() * md.c[(k, l)].clone();
+        wb += pair.left[l].clone() * md.b[(l, j)].clone();
+    }
+    let r = cv * wb;
+    Ok((r.re.clone() * r.re.clone() + r.im.clone() * r.im.clone()).sqrt())
 }

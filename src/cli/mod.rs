@@ -9,6 +9,21 @@ use crate::Error;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn lists_split_at_top_level_commas_only() {
+        assert_eq!(
+            super::split_list("a.zeta, A[q,alpha],residue(q_cb,delta_4,aeroelastic_1),,"),
+            vec![
+                "a.zeta",
+                "A[q,alpha]",
+                "residue(q_cb,delta_4,aeroelastic_1)"
+            ]
+        );
+    }
+}
+
 #[derive(Debug, Parser)]
 #[command(
     name = "flexdyn",
@@ -165,12 +180,25 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
     Ok(x * factor)
 }
 
-/// Split a comma-separated command-line list, dropping empty items.
+/// Split a comma-separated command-line list at top-level commas (not
+/// inside `[..]` or `(..)`, as in `A[q,alpha]`), dropping empty items.
 fn split_list(s: &str) -> Vec<String> {
-    s.split(',')
-        .map(|x| x.trim().to_string())
-        .filter(|x| !x.is_empty())
-        .collect()
+    let mut out = Vec::new();
+    let (mut depth, mut start) = (0i32, 0);
+    for (i, ch) in s.char_indices() {
+        match ch {
+            '[' | '(' => depth += 1,
+            ']' | ')' => depth -= 1,
+            ',' if depth == 0 => {
+                out.push(s[start..i].trim().to_string());
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(s[start..].trim().to_string());
+    out.retain(|x| !x.is_empty());
+    out
 }
 
 /// Parse one model kind.
