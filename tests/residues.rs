@@ -150,3 +150,35 @@ fn table11_dominance_pattern() {
         "L4-R4: SP slightly ahead in flexdyn (found)"
     );
 }
+
+#[test]
+fn maewing2_study_reports_table11_with_the_calibrated_slopes() {
+    // The study's [residues] section uses the calibrated file: every one of
+    // the 20 Table 11 entries is compared, and the first aeroelastic mode
+    // dominates L5-R5 as in the paper.
+    let s = flexdyn::study::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2/study.toml"
+    ))
+    .unwrap();
+    let (results, report) = flexdyn::study::run(&s).unwrap();
+    assert!(report.contains("## Impulse residues") && report.contains("residues.svg"));
+    let n = results
+        .paper_comparison
+        .iter()
+        .filter(|c| c.quantity.starts_with("residue(q_cb,"))
+        .count();
+    assert_eq!(n, 20);
+    let doc = results.residues.as_ref().unwrap();
+    let mag = |mode: &str, input: &str| {
+        doc.residues
+            .iter()
+            .find(|r| r.mode == mode && r.input == input)
+            .unwrap()
+            .magnitude
+    };
+    let ae1 = mag("aeroelastic_1", "delta_5");
+    for m in ["phugoid", "short_period", "aeroelastic_2", "aeroelastic_3"] {
+        assert!(ae1 > mag(m, "delta_5"), "{m}");
+    }
+}

@@ -37,6 +37,7 @@ pub struct Study {
     pub analyze: Option<AnalyzeSpec>,
     pub flutter: Option<flutter::FlutterSpec>,
     pub sensitivity: Option<sensitivity::SensitivitySpec>,
+    pub residues: Option<residues::ResiduesSpec>,
 }
 
 /// `[analyze]`: which models, speed overrides, and paper values to compare.
@@ -103,11 +104,13 @@ const STUDY: Section = Section {
         "analyze",
         "flutter",
         "sensitivity",
+        "residues",
     ],
     children: &[
         ("analyze", &ANALYZE),
         ("flutter", &flutter::FLUTTER_KEYS),
         ("sensitivity", &sensitivity::SENSITIVITY_KEYS),
+        ("residues", &residues::RESIDUES_KEYS),
     ],
 };
 
@@ -194,6 +197,8 @@ pub struct StudyResults {
     pub flutter: Option<flutter::FlutterDoc>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensitivity: Option<sensitivity::SensitivityDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub residues: Option<residues::ResiduesDoc>,
 }
 
 /// One paper value next to flexdyn's.
@@ -236,6 +241,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         paper_comparison: vec![],
         flutter: None,
         sensitivity: None,
+        residues: None,
     };
     if let Some(spec) = &s.study.analyze {
         let kinds = parse_kinds(&spec.models)?;
@@ -262,6 +268,13 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         md.push_str(&text);
         results.paper_comparison.extend(cmp);
         results.flutter = Some(doc);
+    }
+    if let Some(spec) = &s.study.residues {
+        let dir = s.path.parent().unwrap_or(Path::new("."));
+        let (doc, text, cmp) = spec.run(v, dir)?;
+        md.push_str(&text);
+        results.paper_comparison.extend(cmp);
+        results.residues = Some(doc);
     }
     if let Some(spec) = &s.study.sensitivity {
         let (doc, text) = spec.run(v)?;
@@ -388,6 +401,10 @@ pub fn write_outputs(dir: &Path, results: &StudyResults, report: &str) -> Result
     }
     if let Some(sv) = &results.sensitivity {
         sv.write_plots(dir)?;
+    }
+    if let Some(r) = &results.residues {
+        let path = dir.join(residues::RESIDUE_CHART);
+        std::fs::write(&path, r.chart()?).map_err(|e| werr(&path, e))?;
     }
     Ok(())
 }

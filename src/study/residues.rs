@@ -94,3 +94,142 @@ impl ResiduesDoc {
         )
     }
 }
+
+/// `[residues]` study section: residues of one output from several inputs,
+/// optionally for another aircraft file (e.g. one with calibrated mode
+/// slopes), with paper values to compare.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResiduesSpec {
+    /// Aircraft file for this section, relative to the study file (default:
+    /// the study's aircraft).
+    pub aircraft: Option<std::path::PathBuf>,
+    #[serde(default = "elastic")]
+    pub model: String,
+    pub output: String,
+    pub inputs: Vec<String>,
+    /// Speed (file units); default the file's.
+    pub speed: Option<f64>,
+    #[serde(default)]
+    pub paper: Vec<PaperResidue>,
+}
+
+fn elastic() -> String {
+    "elastic".into()
+}
+
+/// A residue magnitude printed in the paper.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperResidue {
+    pub mode: String,
+    pub input: String,
+    pub magnitude: f64,
+    pub source: String,
+}
+
+const PAPER_RESIDUE_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
+    keys: &["mode", "input", "magnitude", "source"],
+    children: &[],
+};
+pub(crate) const RESIDUES_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
+    keys: &["aircraft", "model", "output", "inputs", "speed", "paper"],
+    children: &[("paper", &PAPER_RESIDUE_KEYS)],
+};
+
+/// File name of the residue bar chart.
+pub const RESIDUE_CHART: &str = "residues.svg";
+
+impl ResiduesSpec {
+    /// Run the section: the document, its Markdown and the paper comparison.
+    pub fn run(
+        &self,
+        v: &Vehicle<f64>,
+        study_dir: &std::path::Path,
+    ) -> Result<(ResiduesDoc, String, Vec<super::Comparison>), Error> {
+        let own;
+        let veh = match &self.aircraft {
+            Some(p) => {
+                own = crate::vehicle::load(study_dir.join(p))?;
+                &own
+            }
+            None => v,
+        };
+        let kind = ModelKind::parse(&self.model)
+            .ok_or_else(|| crate::model::ModelError::UnknownKind(self.model.clone()))?;
+        let doc = residues_doc(veh, kind, self.speed, &self.output, &self.inputs)?;
+        let mut md = format!(
+            "## Impulse residues\n\n`|R_kij| = |(c_k v_i)(w_i b_j)|` (paper Eq. 46) of `{}` per rad of \
+             each input, {} model at {:.1} {}{}.\n\n",
+            self.output,
+            kind.name(),
+            doc.speed,
+            doc.units.speed,
+            self.aircraft
+                .as_ref()
+                .map(|p| format!(", aircraft file `{}`", p.display()))
+                .unwrap_or_default()
+        );
+        md.push_str(&doc.table().to_markdown());
+        md.push_str(&format!("\n\n![impulse residues]({RESIDUE_CHART})\n\n"));
+        let cmp: Vec<super::Comparison> = self
+            .paper
+            .iter()
+            .filter_map(|p| {
+                let r = doc
+                    .residues
+                    .iter()
+                    .find(|r| r.mode == p.mode && r.input == p.input)?;
+                Some(super::Comparison {
+                    model: kind.name().into(),
+                    quantity: format!("residue({},{},{})", self.output, p.input, p.mode),
+                    paper: p.magnitude,
+                    flexdyn: r.magnitude,
+                    source: p.source.clone(),
+                })
+            })
+            .collect();
+        if !cmp.is_empty() {
+            md.push_str("### Residues against the paper\n\n");
+            md.push_str(&super::comparison_table(&cmp).to_markdown());
+            md.push_str("\n\n");
+        }
+        Ok((doc, md, cmp))
+    }
+}
+
+impl ResiduesDoc {
+    /// Grouped bar chart: modes by input (paper Table 11 as a figure).
+    pub fn chart(&self) -> Result<String, Error> {
+        let t = self.table();
+        let categories: Vec<String> = t.rows.iter().map(|r| r[0].clone()).collect();
+        let groups: Vec<(String, Vec<f64>)> = t.header[1..]
+            .iter()
+            .map(|input| {
+                let vals = categories
+                    .iter()
+                    .map(|m| {
+                        self.residues
+                            .iter()
+                            .find(|r| &r.mode == m && &r.input == input)
+                            .map(|r| r.magnitude)
+                            .unwrap_or(0.0)
+                    })
+                    .collect();
+                (input.clone(), vals)
+            })
+            .collect();
+        let axes = crate::report::plot::Axes::new(
+            format!(
+                "{}: impulse residues of {} ({} model)",
+                self.aircraft,
+                self.output,
+                self.model.name()
+            ),
+            "mode",
+            "|R| per rad of input",
+        );
+        crate::report::plot::bar_chart(&axes, &categories, &groups)
+            .map_err(|e| Error::usage(format!("residue chart: {e}")))
+    }
+}
