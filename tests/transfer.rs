@@ -153,3 +153,22 @@ fn unknown_names_are_errors() {
         .to_string();
     assert!(e.contains("unknown output `q_cb`"), "{e}");
 }
+
+#[test]
+fn maewing2_study_reports_table13() {
+    let s = flexdyn::study::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing2/study.toml"
+    ))
+    .unwrap();
+    let (results, report) = flexdyn::study::run(&s).unwrap();
+    assert!(report.contains("## Transfer functions") && report.contains("Table 13 (SEA)"));
+    assert_eq!(results.transfer.len(), 2);
+    let direct = transfer_function(
+        &assemble(&maewing2().at_speed(93.2), ModelKind::Rigid).unwrap(),
+        "theta",
+        "delta_4",
+    )
+    .unwrap();
+    assert_eq!(results.transfer[0].factored, direct.factored());
+}

@@ -7,6 +7,7 @@ pub mod flutter;
 pub mod residues;
 pub mod sensitivity;
 pub mod table;
+pub mod transfer;
 
 pub use analyze::{analyze, AnalyzeDoc};
 pub use residues::{residues_doc, ResiduesDoc};
@@ -38,6 +39,8 @@ pub struct Study {
     pub flutter: Option<flutter::FlutterSpec>,
     pub sensitivity: Option<sensitivity::SensitivitySpec>,
     pub residues: Option<residues::ResiduesSpec>,
+    #[serde(default)]
+    pub transfer: Vec<transfer::TransferSpec>,
 }
 
 /// `[analyze]`: which models, speed overrides, and paper values to compare.
@@ -105,12 +108,14 @@ const STUDY: Section = Section {
         "flutter",
         "sensitivity",
         "residues",
+        "transfer",
     ],
     children: &[
         ("analyze", &ANALYZE),
         ("flutter", &flutter::FLUTTER_KEYS),
         ("sensitivity", &sensitivity::SENSITIVITY_KEYS),
         ("residues", &residues::RESIDUES_KEYS),
+        ("transfer", &transfer::TRANSFER_KEYS),
     ],
 };
 
@@ -199,6 +204,8 @@ pub struct StudyResults {
     pub sensitivity: Option<sensitivity::SensitivityDoc>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residues: Option<residues::ResiduesDoc>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub transfer: Vec<transfer::TransferDoc>,
 }
 
 /// One paper value next to flexdyn's.
@@ -242,6 +249,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         flutter: None,
         sensitivity: None,
         residues: None,
+        transfer: vec![],
     };
     if let Some(spec) = &s.study.analyze {
         let kinds = parse_kinds(&spec.models)?;
@@ -268,6 +276,11 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         md.push_str(&text);
         results.paper_comparison.extend(cmp);
         results.flutter = Some(doc);
+    }
+    if !s.study.transfer.is_empty() {
+        let (docs, text) = transfer::run(v, &s.study.transfer)?;
+        md.push_str(&text);
+        results.transfer = docs;
     }
     if let Some(spec) = &s.study.residues {
         let dir = s.path.parent().unwrap_or(Path::new("."));
