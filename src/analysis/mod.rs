@@ -3,6 +3,7 @@
 pub mod flutter;
 pub mod modes;
 pub mod residues;
+pub mod response;
 pub mod sensitivity;
 
 pub use modes::{identify, modes, Modal, Participation, Pole, PoleKind};
