@@ -112,6 +112,62 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
+    Response {
+        /// Aircraft file (TOML or JSON).
+        file: PathBuf,
+        /// Control input, e.g. `delta_3` (not needed with --input-csv).
+        #[arg(long)]
+        input: Option<String>,
+        /// Outputs, comma-separated (e.g. `q_cb,q`).
+        #[arg(long, default_value = "q_cb")]
+        outputs: String,
+        /// Model(s): rigid, elastic, sea or all (comma-separated).
+        #[arg(long, default_value = "all")]
+        models: String,
+        /// Deflection in degrees (default -1, as in the paper's figures).
+        #[arg(long, allow_hyphen_values = true, conflicts_with = "deflection_rad")]
+        deflection_deg: Option<f64>,
+        /// Deflection in radians.
+        #[arg(long, allow_hyphen_values = true)]
+        deflection_rad: Option<f64>,
+        /// End time (s); default 5, or the last time of --input-csv.
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Simulation time step (s), exact zero-order hold.
+        #[arg(long, default_value_t = 0.001)]
+        dt: f64,
+        /// step or impulse.
+        #[arg(long, default_value = "step")]
+        kind: String,
+        /// Input history CSV: header `t,<input>,...`, values in rad, held between rows.
+        #[arg(long)]
+        input_csv: Option<PathBuf>,
+        /// Flight speed, in the file's speed unit, or in knots with a `kt` suffix.
+        #[arg(long)]
+        speed: Option<String>,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+        /// Write the stored samples (model, t, outputs; state units) as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write the models' responses on one chart (SVG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write Bode magnitude (this file) and phase (<stem>_phase.svg) charts.
+        #[arg(long)]
+        bode: Option<PathBuf>,
+        /// Output of the Bode charts (default: the first of --outputs).
+        #[arg(long)]
+        output: Option<String>,
+        /// Lowest Bode frequency (rad/s).
+        #[arg(long, default_value_t = 0.1)]
+        wmin: f64,
+        /// Highest Bode frequency (rad/s).
+        #[arg(long, default_value_t = 1000.0)]
+        wmax: f64,
+    },
     /// Run a study file and write out/<study>/report.md and results.json.
     Run {
         /// Study file (TOML).
@@ -284,6 +340,96 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 return Err(Error::usage("--inputs: give at least one input name"));
             }
             let doc = study::residues_doc(&v, kind, speed, &output, &inputs)?;
+            if json {
+                print_json(&doc)
+            } else {
+                emit(&doc.to_text());
+                Ok(())
+            }
+        }
+        Command::Response {
+            file,
+            input,
+            outputs,
+            models,
+            deflection_deg,
+            deflection_rad,
+            t_end,
+            dt,
+            kind,
+            input_csv,
+            speed,
+            json,
+            csv,
+            plot,
+            bode,
+            output,
+            wmin,
+            wmax,
+        } => {
+            use study::response::{InputHistory, ResponseKind, ResponseSpec};
+            let v = vehicle::load(&file)?;
+            let history = match &input_csv {
+                Some(p) => {
+                    let text = std::fs::read_to_string(p)
+                        .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))?;
+                    Some(InputHistory::parse(&p.display().to_string(), &text)?)
+                }
+                None => None,
+            };
+            let input = match (input, &history) {
+                (Some(i), _) => i,
+                (None, Some(h)) => h.columns.first().cloned().unwrap_or_default(),
+                (None, None) => {
+                    return Err(Error::usage(
+                        "give --input <control> (e.g. delta_3) or --input-csv FILE",
+                    ))
+                }
+            };
+            let (deflection, deflection_unit) = match (deflection_deg, deflection_rad) {
+                (_, Some(r)) => (r, "rad"),
+                (Some(d), None) => (d, "deg"),
+                (None, None) => (-1.0, "deg"),
+            };
+            if !deflection.is_finite() {
+                return Err(Error::usage("--deflection: expected a finite number"));
+            }
+            let t_end = t_end.unwrap_or_else(|| history.as_ref().map_or(5.0, |h| h.t_last()));
+            let spec = ResponseSpec {
+                input,
+                outputs: split_list(&outputs),
+                models: parse_models(&models)?,
+                deflection,
+                deflection_unit,
+                t_end,
+                dt,
+                kind: ResponseKind::parse(&kind)?,
+                history,
+                speed: speed.map(|s| parse_speed(&s, &v)).transpose()?,
+            };
+            let doc = study::response::response_doc(&v, &spec)?;
+            if let Some(path) = &csv {
+                std::fs::write(path, doc.to_csv()).map_err(|e| Error::Write {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            }
+            if let Some(path) = &plot {
+                doc.write_plot(path)?;
+                if !json {
+                    eprintln!("wrote {}", path.display());
+                }
+            }
+            if let Some(path) = &bode {
+                let out = output
+                    .or_else(|| spec.outputs.first().cloned())
+                    .unwrap_or_default();
+                for p in doc.write_bode(path, &out, wmin, wmax)? {
+                    if !json {
+                        eprintln!("wrote {}", p.display());
+                    }
+                }
+            }
             if json {
                 print_json(&doc)
             } else {

@@ -5,6 +5,7 @@
 pub mod analyze;
 pub mod flutter;
 pub mod residues;
+pub mod response;
 pub mod sensitivity;
 pub mod table;
 

@@ -1,0 +1,552 @@
+//! The `response` job: step or impulse responses of several models to one
+//! control deflection, compared on one chart as in the paper's Figure 4
+//! (rigid, fully elastic and SEA `q_cb` for -1 deg L3-R3 on mAEWing1) and
+//! Figures 12, 14-17; optional Bode charts of `C (j w I - A)^-1 B + D`.
+
+use super::analyze::UnitsDoc;
+use super::table::Table;
+use crate::analysis::response::{
+    self as resp, dc_gain, frequency_response, log_space, magnitude_db, phase_deg,
+};
+use crate::model::{assemble, ModelKind, StateSpace};
+use crate::report::plot::{self, Axes, Series};
+use crate::vehicle::Vehicle;
+use crate::Error;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// At most this many stored samples per series (the simulation runs at `dt`).
+pub const MAX_POINTS: usize = 2000;
+
+/// Step or impulse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ResponseKind {
+    Step,
+    Impulse,
+}
+
+impl ResponseKind {
+    pub fn parse(s: &str) -> Result<Self, Error> {
+        match s.to_ascii_lowercase().as_str() {
+            "step" => Ok(ResponseKind::Step),
+            "impulse" => Ok(ResponseKind::Impulse),
+            _ => Err(Error::usage(format!(
+                "--kind: expected step or impulse, found `{s}`"
+            ))),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            ResponseKind::Step => "step",
+            ResponseKind::Impulse => "impulse",
+        }
+    }
+}
+
+/// An input history read from CSV: columns `t`, then input names.
+#[derive(Debug, Clone)]
+pub struct InputHistory {
+    pub file: String,
+    pub columns: Vec<String>,
+    /// `(t, values per column)`, in increasing `t`.
+    pub rows: Vec<(f64, Vec<f64>)>,
+}
+
+impl InputHistory {
+    /// Parse CSV text (header `t,<input>,...`; values in input units, rad).
+    pub fn parse(file: &str, text: &str) -> Result<Self, Error> {
+        let bad = |line: usize, m: String| Error::usage(format!("{file}:{line}: {m}"));
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+        let Some((hl, header)) = lines.next() else {
+            return Err(Error::usage(format!("{file}: empty input CSV")));
+        };
+        let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+        if cols.first().map(String::as_str) != Some("t") || cols.len() < 2 {
+            return Err(bad(
+                hl + 1,
+                "header must be `t,<input name>,...`, e.g. `t,delta_3`".into(),
+            ));
+        }
+        let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+        for (i, l) in lines {
+            let vals = l
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| bad(i + 1, format!("expected numbers: {e}")))?;
+            if vals.len() != cols.len() || vals.iter().any(|v| !v.is_finite()) {
+                return Err(bad(i + 1, format!("expected {} finite values", cols.len())));
+            }
+            if rows.last().is_some_and(|(t, _)| vals[0] <= *t) {
+                return Err(bad(i + 1, "times must increase".into()));
+            }
+            rows.push((vals[0], vals[1..].to_vec()));
+        }
+        if rows.is_empty() {
+            return Err(Error::usage(format!("{file}: no data rows")));
+        }
+        Ok(InputHistory {
+            file: file.to_string(),
+            columns: cols[1..].to_vec(),
+            rows,
+        })
+    }
+
+    /// Last time in the file.
+    pub fn t_last(&self) -> f64 {
+        self.rows.last().map_or(0.0, |r| r.0)
+    }
+
+    /// Input samples on the grid `s dt`, zero-order hold of the CSV rows
+    /// (before the first row: zero); inputs not in the file are zero.
+    fn samples(&self, m: &StateSpace<f64>, n: usize, dt: f64) -> Result<Vec<Vec<f64>>, Error> {
+        let idx = self
+            .columns
+            .iter()
+            .map(|c| crate::analysis::residues::input_index(m, c))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut out = Vec::with_capacity(n);
+        let mut r = 0usize;
+        for s in 0..n {
+            let t = s as f64 * dt + 1e-12;
+            while r < self.rows.len() && self.rows[r].0 <= t {
+                r += 1;
+            }
+            let mut u = vec![0.0; m.inputs.len()];
+            if r > 0 {
+                for (c, &j) in idx.iter().enumerate() {
+                    u[j] = self.rows[r - 1].1[c];
+                }
+            }
+            out.push(u);
+        }
+        Ok(out)
+    }
+}
+
+/// What to simulate.
+#[derive(Debug, Clone)]
+pub struct ResponseSpec {
+    /// Control input (ignored with `history`).
+    pub input: String,
+    pub outputs: Vec<String>,
+    pub models: Vec<ModelKind>,
+    /// Deflection in `deflection_unit` (`deg` or `rad`).
+    pub deflection: f64,
+    pub deflection_unit: &'static str,
+    pub t_end: f64,
+    pub dt: f64,
+    pub kind: ResponseKind,
+    pub history: Option<InputHistory>,
+    /// Speed override, file units.
+    pub speed: Option<f64>,
+}
+
+impl ResponseSpec {
+    fn amplitude_rad(&self) -> f64 {
+        if self.deflection_unit == "deg" {
+            self.deflection.to_radians()
+        } else {
+            self.deflection
+        }
+    }
+}
+
+/// Summary of one output of one model (values in `unit`).
+#[derive(Debug, Clone, Serialize)]
+pub struct OutputSummary {
+    pub output: String,
+    pub unit: String,
+    /// Value of largest magnitude, and when.
+    pub peak: f64,
+    pub t_peak: f64,
+    /// Value at `t_end`.
+    pub final_value: f64,
+    /// `DC gain x deflection` for a step (where `A` is nonsingular).
+    pub steady_state: Option<f64>,
+}
+
+/// One model's responses.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelResponseDoc {
+    pub kind: ModelKind,
+    pub speed: f64,
+    pub density: f64,
+    /// Stored sample times (downsampled to at most [`MAX_POINTS`]).
+    pub t: Vec<f64>,
+    /// Output histories in state units (see `output_units`).
+    pub outputs: BTreeMap<String, Vec<f64>>,
+    pub summary: Vec<OutputSummary>,
+    /// Every pole in the open left half-plane (else the steady state is
+    /// never reached).
+    pub stable: bool,
+    #[serde(skip)]
+    model: StateSpace<f64>,
+}
+
+/// The `flexdyn response --json` document.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResponseDoc {
+    pub aircraft: String,
+    pub units: UnitsDoc,
+    pub input: String,
+    pub deflection: f64,
+    pub deflection_unit: String,
+    pub kind: ResponseKind,
+    pub t_end: f64,
+    pub dt: f64,
+    /// Unit of each output history (state units: rad, rad/s, file speed unit).
+    pub output_units: BTreeMap<String, String>,
+    pub models: Vec<ModelResponseDoc>,
+}
+
+/// Unit of an output in state units.
+pub fn output_unit(name: &str, v: &Vehicle<f64>) -> String {
+    match name {
+        "u" => v.units.speed().to_string(),
+        "alpha" | "theta" | "theta_cb" => "rad".into(),
+        n if n == "q" || n.starts_with("q_cb") => "rad/s".into(),
+        _ => "-".into(),
+    }
+}
+
+/// Factor and unit for display: angles in deg when the deflection is in deg.
+fn display(unit: &str, deg: bool) -> (f64, String) {
+    match (unit, deg) {
+        ("rad", true) => (180.0 / std::f64::consts::PI, "deg".into()),
+        ("rad/s", true) => (180.0 / std::f64::consts::PI, "deg/s".into()),
+        _ => (1.0, unit.to_string()),
+    }
+}
+
+fn stride_indices(n: usize) -> Vec<usize> {
+    if n <= MAX_POINTS {
+        return (0..n).collect();
+    }
+    let stride = (n - 1).div_ceil(MAX_POINTS - 2);
+    let mut idx: Vec<usize> = (0..n).step_by(stride).collect();
+    if idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    idx
+}
+
+/// Simulate every model of `spec`.
+pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc, Error> {
+    if spec.outputs.is_empty() {
+        return Err(Error::usage(
+            "--outputs: give at least one output, e.g. q_cb",
+        ));
+    }
+    if spec.models.is_empty() {
+        return Err(Error::usage("--models: give at least one model"));
+    }
+    let veh = match spec.speed {
+        Some(s) => v.at_speed(s),
+        None => v.clone(),
+    };
+    let deg = spec.deflection_unit == "deg" && spec.history.is_none();
+    let amp = spec.amplitude_rad();
+    let mut models = Vec::new();
+    for &kind in &spec.models {
+        let m = assemble(&veh, kind)?;
+        let ks = spec
+            .outputs
+            .iter()
+            .map(|o| crate::analysis::residues::output_index(&m, o))
+            .collect::<Result<Vec<_>, _>>()?;
+        let r = match (&spec.history, spec.kind) {
+            (Some(h), _) => {
+                let n = (spec.t_end / spec.dt + 1e-9).floor() as usize + 1;
+                resp::simulate(&m, &h.samples(&m, n, spec.dt)?, spec.dt)?
+            }
+            (None, ResponseKind::Step) => resp::step(&m, &spec.input, amp, spec.t_end, spec.dt)?,
+            (None, ResponseKind::Impulse) => {
+                resp::impulse(&m, &spec.input, amp, spec.t_end, spec.dt)?
+            }
+        };
+        let idx = stride_indices(r.t.len());
+        let mut outputs = BTreeMap::new();
+        let mut summary = Vec::new();
+        for (name, &k) in spec.outputs.iter().zip(&ks) {
+            let y = &r.y[k];
+            let (f, unit) = display(&output_unit(name, v), deg);
+            let (ip, peak) = y.iter().enumerate().fold((0, 0.0f64), |a, (i, &x)| {
+                if x.abs() > a.1.abs() {
+                    (i, x)
+                } else {
+                    a
+                }
+            });
+            let steady = if spec.history.is_none() && spec.kind == ResponseKind::Step {
+                dc_gain(&m, name, &spec.input)?.map(|g| g * amp * f)
+            } else {
+                None
+            };
+            summary.push(OutputSummary {
+                output: name.clone(),
+                unit,
+                peak: peak * f,
+                t_peak: r.t.get(ip).copied().unwrap_or(0.0),
+                final_value: y.last().copied().unwrap_or(0.0) * f,
+                steady_state: steady,
+            });
+            outputs.insert(name.clone(), idx.iter().map(|&i| y[i]).collect());
+        }
+        models.push(ModelResponseDoc {
+            kind,
+            speed: m.speed,
+            density: m.density,
+            t: idx.iter().map(|&i| r.t[i]).collect(),
+            outputs,
+            summary,
+            stable: crate::linalg::eigen(&m.a)?
+                .values
+                .iter()
+                .all(|l| l.re < 0.0),
+            model: m,
+        });
+    }
+    let (input, deflection, unit) = match &spec.history {
+        Some(h) => (h.columns.join(","), 1.0, "csv (rad)".to_string()),
+        None => (
+            spec.input.clone(),
+            spec.deflection,
+            spec.deflection_unit.to_string(),
+        ),
+    };
+    Ok(ResponseDoc {
+        aircraft: v.name.clone(),
+        units: UnitsDoc::of(v),
+        input,
+        deflection,
+        deflection_unit: unit,
+        kind: spec.kind,
+        t_end: spec.t_end,
+        dt: spec.dt,
+        output_units: spec
+            .outputs
+            .iter()
+            .map(|o| (o.clone(), output_unit(o, v)))
+            .collect(),
+        models,
+    })
+}
+
+fn write(path: &Path, svg: &str) -> Result<(), Error> {
+    plot::write_svg(path, svg).map_err(|e| Error::Write {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+impl ResponseDoc {
+    fn deg(&self) -> bool {
+        self.deflection_unit == "deg"
+    }
+
+    fn what(&self) -> String {
+        if self.deflection_unit.starts_with("csv") {
+            format!("response to the input history ({})", self.input)
+        } else {
+            format!(
+                "{} response to {} = {} {}",
+                self.kind.name(),
+                self.input,
+                self.deflection,
+                self.deflection_unit
+            )
+        }
+    }
+
+    /// Summary table: model, output, peak, value at `t_end`, steady state.
+    pub fn summary_table(&self) -> Table {
+        let header = [
+            "Model",
+            "Output",
+            "Unit",
+            "Peak",
+            "t_peak (s)",
+            &format!("At {} s", self.t_end),
+            "Steady state (DC gain)",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let f = |x: f64| format!("{:.5}", if x.abs() < 1e-12 { 0.0 } else { x });
+        let rows = self
+            .models
+            .iter()
+            .flat_map(|m| {
+                m.summary.iter().map(move |s| {
+                    vec![
+                        m.kind.name().to_string(),
+                        s.output.clone(),
+                        s.unit.clone(),
+                        f(s.peak),
+                        format!("{:.3}", s.t_peak),
+                        f(s.final_value),
+                        match (s.steady_state, m.stable) {
+                            (None, _) => "-".into(),
+                            (Some(x), true) => f(x),
+                            (Some(x), false) => format!("{} (unstable)", f(x)),
+                        },
+                    ]
+                })
+            })
+            .collect();
+        Table { header, rows }
+    }
+
+    /// Human-readable text (the CLI's default output).
+    pub fn to_text(&self) -> String {
+        let speeds: Vec<String> = self
+            .models
+            .iter()
+            .map(|m| format!("{} {:.1} {}", m.kind.name(), m.speed, self.units.speed))
+            .collect();
+        format!(
+            "{}: {}, t = 0..{} s, dt = {} s (exact ZOH); V: {}\n\n{}\n",
+            self.aircraft,
+            self.what(),
+            self.t_end,
+            self.dt,
+            speeds.join(", "),
+            self.summary_table().to_text()
+        )
+    }
+
+    /// Stored samples as CSV: `model,t,<outputs...>` (state units).
+    pub fn to_csv(&self) -> String {
+        let outs: Vec<&String> = self.output_units.keys().collect();
+        let mut header = vec!["model".to_string(), "t".to_string()];
+        header.extend(outs.iter().map(|o| o.to_string()));
+        let mut rows = Vec::new();
+        for m in &self.models {
+            for (i, t) in m.t.iter().enumerate() {
+                let mut r = vec![m.kind.name().to_string(), format!("{t}")];
+                for o in &outs {
+                    r.push(
+                        m.outputs
+                            .get(*o)
+                            .map_or(String::new(), |y| format!("{:e}", y[i])),
+                    );
+                }
+                rows.push(r);
+            }
+        }
+        Table { header, rows }.to_csv()
+    }
+
+    /// The models' responses on one chart (paper Figure 4 style), angles and
+    /// rates in deg and deg/s when the deflection is in deg.
+    pub fn write_plot(&self, path: &Path) -> Result<(), Error> {
+        let mut series = Vec::new();
+        let one = self.output_units.len() == 1;
+        let mut units = Vec::new();
+        for m in &self.models {
+            for (o, y) in &m.outputs {
+                let (f, unit) = display(&self.output_units[o], self.deg());
+                if !units.contains(&unit) {
+                    units.push(unit);
+                }
+                let label = if one {
+                    m.kind.title().to_string()
+                } else {
+                    format!("{} {o}", m.kind.title())
+                };
+                series.push(Series::new(
+                    label,
+                    m.t.clone(),
+                    y.iter().map(|v| v * f).collect(),
+                ));
+            }
+        }
+        let names: Vec<&str> = self.output_units.keys().map(String::as_str).collect();
+        let title = format!("{}: {} ({})", self.aircraft, names.join(", "), self.what());
+        let axes = Axes::new(
+            &title,
+            "time (s)",
+            format!("{} ({})", names.join(", "), units.join(", ")),
+        )
+        .hline(0.0);
+        let svg =
+            plot::line_chart(&axes, &series).map_err(|e| Error::usage(format!("plot: {e}")))?;
+        write(path, &svg)
+    }
+
+    /// Bode charts of `output` from the input: magnitude (dB, output unit per
+    /// rad) at `path` and unwrapped phase (deg) at `<stem>_phase.svg`.
+    /// Returns the files written.
+    pub fn write_bode(
+        &self,
+        path: &Path,
+        output: &str,
+        wmin: f64,
+        wmax: f64,
+    ) -> Result<Vec<std::path::PathBuf>, Error> {
+        if self.deflection_unit.starts_with("csv") {
+            return Err(Error::usage("--bode needs --input (not --input-csv)"));
+        }
+        let ws = log_space(wmin, wmax, 400)?;
+        let (mut mag, mut ph) = (Vec::new(), Vec::new());
+        for m in &self.models {
+            let h = frequency_response(&m.model, output, &self.input, &ws)?;
+            mag.push(Series::new(m.kind.title(), ws.clone(), magnitude_db(&h)));
+            ph.push(Series::new(m.kind.title(), ws.clone(), phase_deg(&h)));
+        }
+        let title = format!("{}: {output} / {}", self.aircraft, self.input);
+        let ax = |y: &str, what: &str| {
+            Axes::new(format!("{title}, {what}"), "frequency (rad/s)", y).log_x()
+        };
+        let unit = format!("dB, {} per rad", display_unit_raw(output, &self.units));
+        let svg = plot::line_chart(&ax(&unit, "magnitude"), &mag)
+            .map_err(|e| Error::usage(format!("plot: {e}")))?;
+        write(path, &svg)?;
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("bode");
+        let phase_path = path.with_file_name(format!("{stem}_phase.svg"));
+        let svg = plot::line_chart(&ax("phase (deg)", "phase"), &ph)
+            .map_err(|e| Error::usage(format!("plot: {e}")))?;
+        write(&phase_path, &svg)?;
+        Ok(vec![path.to_path_buf(), phase_path])
+    }
+}
+
+fn display_unit_raw(name: &str, u: &UnitsDoc) -> String {
+    match name {
+        "u" => u.speed.to_string(),
+        "alpha" | "theta" | "theta_cb" => "rad".into(),
+        n if n == "q" || n.starts_with("q_cb") => "rad/s".into(),
+        _ => "-".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn downsampling_keeps_ends_and_limit() {
+        for n in [1, 5, 2000, 2001, 5001, 123_457] {
+            let idx = stride_indices(n);
+            assert!(idx.len() <= MAX_POINTS, "{n}: {}", idx.len());
+            assert_eq!(idx[0], 0);
+            assert_eq!(*idx.last().unwrap(), n - 1);
+        }
+    }
+
+    #[test]
+    fn csv_history_parses_and_rejects() {
+        let h = InputHistory::parse("x.csv", "t,delta_3\n0,0\n1,-0.01\n").unwrap();
+        assert_eq!(h.columns, vec!["delta_3"]);
+        assert_eq!(h.t_last(), 1.0);
+        assert!(InputHistory::parse("x.csv", "time,d\n0,0\n").is_err());
+        assert!(InputHistory::parse("x.csv", "t,d\n1,0\n0,1\n").is_err());
+        assert!(InputHistory::parse("x.csv", "t,d\n0,abc\n").is_err());
+    }
+}
