@@ -189,3 +189,99 @@ fn bad_names_are_clear_errors() {
     assert!(step(&m, "delta_3", 1.0, 1.0, 0.0).is_err());
     assert!(step(&m, "delta_3", 1.0, f64::NAN, 0.01).is_err());
 }
+
+fn cli(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_flexdyn"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn cli_response_json_csv_input_and_errors() {
+    let out = cli(&[
+        "response",
+        "studies/maewing1.toml",
+        "--input",
+        "delta_3",
+        "--outputs",
+        "q_cb,q",
+        "--t-end",
+        "5",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON document");
+    assert_eq!(doc["deflection_unit"], "deg");
+    let models = doc["models"].as_array().expect("models");
+    assert_eq!(models.len(), 3);
+    for m in models {
+        let t = m["t"].as_array().expect("t");
+        assert!(t.len() <= 2000 && t.len() > 100);
+        assert_eq!(t.last().and_then(|x| x.as_f64()), Some(5.0));
+        assert_eq!(
+            m["outputs"]["q_cb"].as_array().map(|a| a.len()),
+            Some(t.len())
+        );
+    }
+
+    // A CSV input history equal to the -1 deg step gives the same samples.
+    let dir = std::env::temp_dir().join(format!("flexdyn-response-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let csv = dir.join("u.csv");
+    std::fs::write(&csv, format!("t,delta_3\n0,{}\n", -DEG)).expect("write");
+    let out2 = cli(&[
+        "response",
+        "studies/maewing1.toml",
+        "--input-csv",
+        csv.to_str().expect("utf8"),
+        "--outputs",
+        "q_cb,q",
+        "--t-end",
+        "5",
+        "--json",
+    ]);
+    assert!(
+        out2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out2.stderr)
+    );
+    let doc2: serde_json::Value = serde_json::from_slice(&out2.stdout).expect("JSON");
+    for (a, b) in models
+        .iter()
+        .zip(doc2["models"].as_array().expect("models"))
+    {
+        let (ya, yb) = (
+            a["outputs"]["q_cb"].as_array(),
+            b["outputs"]["q_cb"].as_array(),
+        );
+        let (ya, yb) = (ya.expect("a"), yb.expect("b"));
+        for (p, q) in ya.iter().zip(yb) {
+            let (p, q) = (p.as_f64().expect("f"), q.as_f64().expect("f"));
+            assert!((p - q).abs() <= 1e-14 + 1e-12 * p.abs());
+        }
+    }
+
+    let bad = cli(&["response", "studies/maewing1.toml", "--input", "delta_9"]);
+    assert_eq!(bad.status.code(), Some(1));
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(msg.contains("valid inputs: delta_1"), "{msg}");
+    let bad = cli(&[
+        "response",
+        "studies/maewing1.toml",
+        "--input",
+        "delta_3",
+        "--outputs",
+        "q_cb_elastic_1",
+        "--models",
+        "sea",
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("valid outputs"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
