@@ -113,61 +113,7 @@ pub enum Command {
         json: bool,
     },
     /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
-    Response {
-        /// Aircraft file (TOML or JSON).
-        file: PathBuf,
-        /// Control input, e.g. `delta_3` (not needed with --input-csv).
-        #[arg(long)]
-        input: Option<String>,
-        /// Outputs, comma-separated (e.g. `q_cb,q`).
-        #[arg(long, default_value = "q_cb")]
-        outputs: String,
-        /// Model(s): rigid, elastic, sea or all (comma-separated).
-        #[arg(long, default_value = "all")]
-        models: String,
-        /// Deflection in degrees (default -1, as in the paper's figures).
-        #[arg(long, allow_hyphen_values = true, conflicts_with = "deflection_rad")]
-        deflection_deg: Option<f64>,
-        /// Deflection in radians.
-        #[arg(long, allow_hyphen_values = true)]
-        deflection_rad: Option<f64>,
-        /// End time (s); default 5, or the last time of --input-csv.
-        #[arg(long)]
-        t_end: Option<f64>,
-        /// Simulation time step (s), exact zero-order hold.
-        #[arg(long, default_value_t = 0.001)]
-        dt: f64,
-        /// step or impulse.
-        #[arg(long, default_value = "step")]
-        kind: String,
-        /// Input history CSV: header `t,<input>,...`, values in rad, held between rows.
-        #[arg(long)]
-        input_csv: Option<PathBuf>,
-        /// Flight speed, in the file's speed unit, or in knots with a `kt` suffix.
-        #[arg(long)]
-        speed: Option<String>,
-        /// Print one JSON document.
-        #[arg(long)]
-        json: bool,
-        /// Write the stored samples (model, t, outputs; state units) as CSV.
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// Write the models' responses on one chart (SVG).
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Write Bode magnitude (this file) and phase (<stem>_phase.svg) charts.
-        #[arg(long)]
-        bode: Option<PathBuf>,
-        /// Output of the Bode charts (default: the first of --outputs).
-        #[arg(long)]
-        output: Option<String>,
-        /// Lowest Bode frequency (rad/s).
-        #[arg(long, default_value_t = 0.1)]
-        wmin: f64,
-        /// Highest Bode frequency (rad/s).
-        #[arg(long, default_value_t = 1000.0)]
-        wmax: f64,
-    },
+    Response(Box<ResponseArgs>),
     /// Run a study file and write out/<study>/report.md and results.json.
     Run {
         /// Study file (TOML).
@@ -179,6 +125,64 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Arguments of `flexdyn response`.
+#[derive(Debug, clap::Args)]
+pub struct ResponseArgs {
+    /// Aircraft file (TOML or JSON).
+    pub file: PathBuf,
+    /// Control input, e.g. `delta_3` (not needed with --input-csv).
+    #[arg(long)]
+    pub input: Option<String>,
+    /// Outputs, comma-separated (e.g. `q_cb,q`).
+    #[arg(long, default_value = "q_cb")]
+    pub outputs: String,
+    /// Model(s): rigid, elastic, sea or all (comma-separated).
+    #[arg(long, default_value = "all")]
+    pub models: String,
+    /// Deflection in degrees (default -1, as in the paper's figures).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "deflection_rad")]
+    pub deflection_deg: Option<f64>,
+    /// Deflection in radians.
+    #[arg(long, allow_hyphen_values = true)]
+    pub deflection_rad: Option<f64>,
+    /// End time (s); default 5, or the last time of --input-csv.
+    #[arg(long)]
+    pub t_end: Option<f64>,
+    /// Simulation time step (s), exact zero-order hold.
+    #[arg(long, default_value_t = 0.001)]
+    pub dt: f64,
+    /// step or impulse.
+    #[arg(long, default_value = "step")]
+    pub kind: String,
+    /// Input history CSV: header `t,<input>,...`, values in rad, held between rows.
+    #[arg(long)]
+    pub input_csv: Option<PathBuf>,
+    /// Flight speed, in the file's speed unit, or in knots with a `kt` suffix.
+    #[arg(long)]
+    pub speed: Option<String>,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the stored samples (model, t, outputs; state units) as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write the models' responses on one chart (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Write Bode magnitude (this file) and phase (<stem>_phase.svg) charts.
+    #[arg(long)]
+    pub bode: Option<PathBuf>,
+    /// Output of the Bode charts (default: the first of --outputs).
+    #[arg(long)]
+    pub output: Option<String>,
+    /// Lowest Bode frequency (rad/s).
+    #[arg(long, default_value_t = 0.1)]
+    pub wmin: f64,
+    /// Highest Bode frequency (rad/s).
+    #[arg(long, default_value_t = 1000.0)]
+    pub wmax: f64,
 }
 
 /// Parse `--speed`: a number in file units, or `<number>kt`.
@@ -347,26 +351,27 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 Ok(())
             }
         }
-        Command::Response {
-            file,
-            input,
-            outputs,
-            models,
-            deflection_deg,
-            deflection_rad,
-            t_end,
-            dt,
-            kind,
-            input_csv,
-            speed,
-            json,
-            csv,
-            plot,
-            bode,
-            output,
-            wmin,
-            wmax,
-        } => {
+        Command::Response(args) => {
+            let ResponseArgs {
+                file,
+                input,
+                outputs,
+                models,
+                deflection_deg,
+                deflection_rad,
+                t_end,
+                dt,
+                kind,
+                input_csv,
+                speed,
+                json,
+                csv,
+                plot,
+                bode,
+                output,
+                wmin,
+                wmax,
+            } = *args;
             use study::response::{InputHistory, ResponseKind, ResponseSpec};
             let v = vehicle::load(&file)?;
             let history = match &input_csv {
