@@ -451,7 +451,10 @@ impl ResponseDoc {
         let mut units = Vec::new();
         for m in &self.models {
             for (o, y) in &m.outputs {
-                let (f, unit) = display(&self.output_units[o], self.deg());
+                let (f, unit) = display(
+                    self.output_units.get(o).map_or("-", String::as_str),
+                    self.deg(),
+                );
                 if !units.contains(&unit) {
                     units.push(unit);
                 }
