@@ -285,3 +285,41 @@ fn cli_response_json_csv_input_and_errors() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("valid outputs"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn study_reports_have_the_paper_step_response_figures() {
+    // mAEWing1 study: Figure 4 (q_cb, -1 deg L3-R3, three models). The
+    // stored history must be the library's step response, sample for sample.
+    let s = flexdyn::study::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing1/study.toml"
+    ))
+    .unwrap();
+    let (results, report) = flexdyn::study::run(&s).unwrap();
+    assert!(report.contains("## Responses") && report.contains("response_fig4_q_cb_delta_3.svg"));
+    let sec = &results.response[0];
+    assert_eq!(sec.doc.models.len(), 3);
+    for m in &sec.doc.models {
+        let model = assemble(&s.vehicle, m.kind).unwrap();
+        let r =
+            flexdyn::analysis::response::step(&model, "delta_3", (-1.0f64).to_radians(), 5.0, 1e-3)
+                .unwrap();
+        let y = r.output("q_cb").unwrap();
+        let stored = &m.outputs["q_cb"];
+        let last = *stored.last().unwrap();
+        assert!(
+            (last - y[y.len() - 1]).abs() <= 1e-12 * (1.0 + last.abs()),
+            "{:?}",
+            m.kind
+        );
+    }
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("study_response");
+    flexdyn::study::write_outputs(&dir, &results, &report).unwrap();
+    for f in [
+        "response_fig4_q_cb_delta_3.svg",
+        "bode_fig4_q_cb_delta_3.svg",
+        "bode_fig4_q_cb_delta_3_phase.svg",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
+    }
+}

@@ -42,6 +42,8 @@ pub struct Study {
     pub residues: Option<residues::ResiduesSpec>,
     #[serde(default)]
     pub transfer: Vec<transfer::TransferSpec>,
+    #[serde(default)]
+    pub response: Vec<response::ResponseSection>,
 }
 
 /// `[analyze]`: which models, speed overrides, and paper values to compare.
@@ -110,6 +112,7 @@ const STUDY: Section = Section {
         "sensitivity",
         "residues",
         "transfer",
+        "response",
     ],
     children: &[
         ("analyze", &ANALYZE),
@@ -117,6 +120,7 @@ const STUDY: Section = Section {
         ("sensitivity", &sensitivity::SENSITIVITY_KEYS),
         ("residues", &residues::RESIDUES_KEYS),
         ("transfer", &transfer::TRANSFER_KEYS),
+        ("response", &response::RESPONSE_KEYS),
     ],
 };
 
@@ -207,6 +211,8 @@ pub struct StudyResults {
     pub residues: Option<residues::ResiduesDoc>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub transfer: Vec<transfer::TransferDoc>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub response: Vec<response::ResponseSectionDoc>,
 }
 
 /// One paper value next to flexdyn's.
@@ -251,6 +257,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         sensitivity: None,
         residues: None,
         transfer: vec![],
+        response: vec![],
     };
     if let Some(spec) = &s.study.analyze {
         let kinds = parse_kinds(&spec.models)?;
@@ -277,6 +284,16 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         md.push_str(&text);
         results.paper_comparison.extend(cmp);
         results.flutter = Some(doc);
+    }
+    if !s.study.response.is_empty() {
+        let dir = s.path.parent().unwrap_or(Path::new("."));
+        md.push_str("## Responses\n\nStep responses (exact zero-order hold) to the deflections given; angles \
+             and rates in deg and deg/s.\n\n");
+        for r in &s.study.response {
+            let (doc, text) = r.run(v, dir)?;
+            md.push_str(&text);
+            results.response.push(doc);
+        }
     }
     if !s.study.transfer.is_empty() {
         let (docs, text) = transfer::run(v, &s.study.transfer)?;
@@ -415,6 +432,9 @@ pub fn write_outputs(dir: &Path, results: &StudyResults, report: &str) -> Result
     }
     if let Some(sv) = &results.sensitivity {
         sv.write_plots(dir)?;
+    }
+    for r in &results.response {
+        r.write_plots(dir)?;
     }
     if let Some(r) = &results.residues {
         let path = dir.join(residues::RESIDUE_CHART);
