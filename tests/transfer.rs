@@ -172,3 +172,44 @@ fn maewing2_study_reports_table13() {
     .unwrap();
     assert_eq!(results.transfer[0].factored, direct.factored());
 }
+
+#[test]
+fn zero_gradients_match_finite_differences() {
+    // Exact dz/dp of the Table 13 zeros (pencil null vectors) against
+    // central differences of re-computed transmission zeros, for every
+    // parameter: within 1e-6 of the gradient's scale.
+    use flexdyn::analysis::sensitivity::zero_gradients;
+    for kind in [ModelKind::Rigid, ModelKind::Sea] {
+        let v = maewing2();
+        let zg = zero_gradients(&v, kind, "theta", "delta_4").unwrap();
+        assert_eq!(zg.len(), 2);
+        let params = v.params();
+        let zeros_at = |w: &flexdyn::Vehicle<f64>| -> Vec<f64> {
+            real_zeros(&transfer_function(&assemble(w, kind).unwrap(), "theta", "delta_4").unwrap())
+        };
+        for (i, z) in zg.iter().enumerate() {
+            assert!(z.zero.im == 0.0);
+            let scale = params
+                .iter()
+                .zip(&z.gradient)
+                .map(|(p, g)| (g.re * p.value.abs().max(1e-2)).abs())
+                .fold(0.0, f64::max);
+            assert!(scale > 0.0);
+            for (p, g) in params.iter().zip(&z.gradient) {
+                let x = p.value;
+                let h = 1e-4 * x.abs().max(1e-2);
+                let zp = zeros_at(&v.with_param(&p.name, x + h).unwrap());
+                let zm = zeros_at(&v.with_param(&p.name, x - h).unwrap());
+                // real_zeros returns -Re z (the paper's [a]); zeros are real here
+                let fd = -(zp[i] - zm[i]) / (2.0 * h);
+                let err = (g.re - fd).abs() * x.abs().max(1e-2);
+                assert!(
+                    err <= 1e-6 * scale,
+                    "{kind:?} dz{i}/d{}: exact {:e} vs FD {fd:e}",
+                    p.name,
+                    g.re
+                );
+            }
+        }
+    }
+}

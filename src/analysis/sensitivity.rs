@@ -450,3 +450,95 @@ fn residue_magnitude<T: Scalar>(
     let r = cv * wb;
     Ok((r.re.clone() * r.re.clone() + r.im.clone() * r.im.clone()).sqrt())
 }
+
+/// A transmission zero with its exact gradient.
+#[derive(Debug, Clone)]
+pub struct ZeroGradient {
+    pub zero: Complex<f64>,
+    /// `dz/dp` per parameter, in [`Vehicle::params`] order.
+    pub gradient: Vec<Complex<f64>>,
+}
+
+/// Exact first derivatives of the finite transmission zeros of one SISO
+/// pair with respect to every registry parameter.
+///
+/// A simple zero `z` makes the system pencil `M - z E` singular, with
+/// `M = [[A, b], [c, d]]`, `E = [[I, 0], [0, 0]]`; with right and left null
+/// vectors `x`, `y` (smallest singular vectors), differentiating
+/// `(M - z E) x = 0` gives `dz = y^H dM x / (y^H E x)`. `dM` comes from the
+/// model assembled in `DualDVec64`.
+pub fn zero_gradients(
+    v: &Vehicle<f64>,
+    kind: ModelKind,
+    output: &str,
+    input: &str,
+) -> Result<Vec<ZeroGradient>, Error> {
+    let m0 = assemble(v, kind)?;
+    let tf = crate::analysis::transfer_function(&m0, output, input)?;
+    let (k, j) = (
+        m0.output_index(output).unwrap_or(0),
+        m0.input_index(input).unwrap_or(0),
+    );
+    let np = v.params().len();
+    let vd: Vehicle<DualDVec64> = v.lift(&mut |q, _, x| DualDVec64::from_re(x).derivative(np, q));
+    let md = assemble(&vd, kind)?;
+    let n = m0.n_states();
+    // pencil entries (f64 part and dual part) of [[A, b], [c, d]]
+    let entry = |r: usize, s: usize| -> &DualDVec64 {
+        match (r < n, s < n) {
+            (true, true) => &md.a[(r, s)],
+            (true, false) => &md.b[(r, j)],
+            (false, true) => &md.c[(k, s)],
+            (false, false) => &md.d[(k, j)],
+        }
+    };
+    let dm: Vec<DVector<f64>> = (0..(n + 1) * (n + 1))
+        .map(|idx| {
+            entry(idx % (n + 1), idx / (n + 1))
+                .eps
+                .clone()
+                .unwrap_generic(Dyn(np), U1)
+        })
+        .collect();
+    let mut out = Vec::new();
+    for f in &tf.zeros {
+        let z = Complex::new(f.re, f.im);
+        let p = DMatrix::<Complex<f64>>::from_fn(n + 1, n + 1, |r, s| {
+            let e = if r == s && r < n {
+                z
+            } else {
+                Complex::new(0.0, 0.0)
+            };
+            Complex::new(entry(r, s).re, 0.0) - e
+        });
+        let svd = p.svd(true, true);
+        let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
+            return Err(Error::usage("zero gradients: SVD failed".to_string()));
+        };
+        let imin = (0..n + 1)
+            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+            .unwrap_or(0);
+        let x: Vec<Complex<f64>> = (0..n + 1).map(|r| vt[(imin, r)].conj()).collect();
+        let y: Vec<Complex<f64>> = (0..n + 1).map(|r| u[(r, imin)]).collect();
+        let yex: Complex<f64> = (0..n).map(|r| y[r].conj() * x[r]).sum();
+        if yex.norm() < 1e-12 {
+            return Err(Error::usage(format!(
+                "zero {z}: not simple (y^H E x = 0), no derivative"
+            )));
+        }
+        let mut g = vec![Complex::new(0.0, 0.0); np];
+        for s in 0..n + 1 {
+            for r in 0..n + 1 {
+                let w = y[r].conj() * x[s] / yex;
+                for (q, gq) in g.iter_mut().enumerate() {
+                    *gq += w * dm[r + (n + 1) * s][q];
+                }
+            }
+        }
+        out.push(ZeroGradient {
+            zero: z,
+            gradient: g,
+        });
+    }
+    Ok(out)
+}
