@@ -16,13 +16,17 @@ fn bench(c: &mut Criterion) {
             residues(&m, &modal, "q_cb", &flaps).expect("residues")
         })
     });
-    c.bench_function("maewing2 step response 10 s at 1 ms (10001 steps, all outputs)", |b| {
-        b.iter(|| response::step(black_box(&m), "delta_4", -0.01745, 10.0, 1e-3).expect("step"))
-    });
+    c.bench_function(
+        "maewing2 step response 10 s at 1 ms (10001 steps, all outputs)",
+        |b| {
+            b.iter(|| response::step(black_box(&m), "delta_4", -0.01745, 10.0, 1e-3).expect("step"))
+        },
+    );
     let r = assemble(&v, ModelKind::Rigid).expect("model");
-    c.bench_function("maewing2 rigid theta/delta_4 transfer function (zeros, gain)", |b| {
-        b.iter(|| transfer_function(black_box(&r), "theta", "delta_4").expect("tf"))
-    });
+    c.bench_function(
+        "maewing2 rigid theta/delta_4 transfer function (zeros, gain)",
+        |b| b.iter(|| transfer_function(black_box(&r), "theta", "delta_4").expect("tf")),
+    );
 }
 
 criterion_group!(benches, bench);
