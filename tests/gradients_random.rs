@@ -69,6 +69,13 @@ proptest! {
         let v = random_aircraft(n, &draws);
         let Ok(m) = assemble(&v, ModelKind::Elastic) else { return Ok(()) };
         let Ok(modal) = modes(&m) else { return Ok(()) };
+        // Central differences with a 1e-3 relative step are only accurate
+        // away from near-coalescence (the curvature grows like 1/separation):
+        // draws with two poles closer than 5 % are skipped.
+        let close = modal.eigen.values.iter().enumerate().any(|(i, a)| {
+            modal.eigen.values.iter().enumerate().any(|(j, b)| i != j && (a - b).norm() < 0.05 * a.norm().max(1.0))
+        });
+        if close { return Ok(()) }
         // only oscillatory, well-separated poles have smooth wn/zeta (skip the rest)
         let names: Vec<String> = modal.poles.iter()
             .filter(|p| p.kind == flexdyn::analysis::PoleKind::Oscillatory && !p.mode.ends_with("_a") && !p.mode.ends_with("_b"))

@@ -646,19 +646,7 @@ fn sensitivity(
         let header = ["Parameter", "Value", "dy/dp", "(p/y) dy/dp"]
             .map(String::from)
             .to_vec();
-        let rows = o
-            .sensitivities
-            .iter()
-            .take(top)
-            .map(|e| {
-                vec![
-                    e.param.clone(),
-                    format!("{}", e.value),
-                    format!("{:.4e}", e.derivative),
-                    format!("{:+.4}", e.normalized),
-                ]
-            })
-            .collect();
+        let rows = study::sensitivity::rows(&o.sensitivities, top);
         s.push_str(&study::Table { header, rows }.to_text());
         s.push_str("\n\n");
     }

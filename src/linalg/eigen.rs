@@ -292,27 +292,12 @@ fn inverse_iteration(
         x = lu.solve(&x).ok_or(LinalgError::Defective {
             condition: f64::INFINITY,
         })?;
-        let nrm = x.norm();
-        if !(nrm.is_finite() && nrm > 0.0) {
+        if !normalize(&mut x) {
             return Err(LinalgError::Defective {
                 condition: f64::INFINITY,
             });
         }
-        x /= Complex::new(nrm, 0.0);
     }
-    let (kmax, _) =
-        x.iter().enumerate().fold(
-            (0, -1.0),
-            |(k, m), (i, v)| {
-                if v.norm() > m {
-                    (i, v.norm())
-                } else {
-                    (k, m)
-                }
-            },
-        );
-    let phase = x[kmax] / x[kmax].norm();
-    x /= phase;
     let resid = (ac * &x - &x * z).norm();
     if resid.is_nan() || resid > 1e-8 * scale {
         return Err(LinalgError::NoConvergence);

@@ -542,19 +542,7 @@ impl FlutterSpec {
                  {:.3} {u}; the 10 largest normalized sensitivities `(p / V*) dV*/dp`.\n\n",
                 cs.branch, cs.speed
             ));
-            let rows = cs
-                .sensitivities
-                .iter()
-                .take(10)
-                .map(|e| {
-                    vec![
-                        e.param.clone(),
-                        format!("{}", e.value),
-                        format!("{:.4e}", e.derivative),
-                        format!("{:+.4}", e.normalized),
-                    ]
-                })
-                .collect();
+            let rows = super::sensitivity::rows(&cs.sensitivities, 10);
             let header = [
                 "Parameter",
                 "Value",

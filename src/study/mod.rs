@@ -148,6 +148,19 @@ pub fn parse_kinds(list: &[String]) -> Result<Vec<ModelKind>, Error> {
     Ok(out)
 }
 
+/// The vehicle of a study section: its own `aircraft` file (relative to the
+/// study folder) if it names one, else the study's.
+pub(crate) fn section_vehicle<'a>(
+    v: &'a Vehicle<f64>,
+    study_dir: &Path,
+    aircraft: Option<&Path>,
+) -> Result<std::borrow::Cow<'a, Vehicle<f64>>, Error> {
+    Ok(match aircraft {
+        Some(p) => std::borrow::Cow::Owned(crate::vehicle::load(study_dir.join(p))?),
+        None => std::borrow::Cow::Borrowed(v),
+    })
+}
+
 /// Read a study file and its aircraft.
 pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
     let path = path.as_ref();

@@ -147,14 +147,7 @@ impl ResiduesSpec {
         v: &Vehicle<f64>,
         study_dir: &std::path::Path,
     ) -> Result<(ResiduesDoc, String, Vec<super::Comparison>), Error> {
-        let own;
-        let veh = match &self.aircraft {
-            Some(p) => {
-                own = crate::vehicle::load(study_dir.join(p))?;
-                &own
-            }
-            None => v,
-        };
+        let veh = &*super::section_vehicle(v, study_dir, self.aircraft.as_deref())?;
         let kind = ModelKind::parse(&self.model)
             .ok_or_else(|| crate::model::ModelError::UnknownKind(self.model.clone()))?;
         let doc = residues_doc(veh, kind, self.speed, &self.output, &self.inputs)?;

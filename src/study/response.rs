@@ -627,14 +627,7 @@ impl ResponseSection {
         v: &Vehicle<f64>,
         study_dir: &Path,
     ) -> Result<(ResponseSectionDoc, String), Error> {
-        let own;
-        let veh = match &self.aircraft {
-            Some(p) => {
-                own = crate::vehicle::load(study_dir.join(p))?;
-                &own
-            }
-            None => v,
-        };
+        let veh = &*super::section_vehicle(v, study_dir, self.aircraft.as_deref())?;
         let models = super::parse_kinds(&self.models)?;
         let spec = ResponseSpec {
             input: self.input.clone(),

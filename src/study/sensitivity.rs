@@ -2,7 +2,7 @@
 //! with respect to every parameter, ranked, with a tornado chart per output.
 
 use super::table::Table;
-use crate::analysis::sensitivity::{jacobian, OutputSensitivity};
+use crate::analysis::sensitivity::{jacobian, OutputSensitivity, SensitivityEntry};
 use crate::model::ModelKind;
 use crate::report::plot::{tornado, write_svg, Axes};
 use crate::vehicle::file::Section;
@@ -45,6 +45,23 @@ pub struct SensitivityDoc {
     top: usize,
 }
 
+/// Table rows (parameter, value, derivative, normalized) of the `top`
+/// first entries.
+pub fn rows(entries: &[SensitivityEntry], top: usize) -> Vec<Vec<String>> {
+    entries
+        .iter()
+        .take(top)
+        .map(|e| {
+            vec![
+                e.param.clone(),
+                format!("{}", e.value),
+                format!("{:.4e}", e.derivative),
+                format!("{:+.4}", e.normalized),
+            ]
+        })
+        .collect()
+}
+
 /// File name of the tornado chart of output `k`.
 fn chart_name(k: usize) -> String {
     format!("sensitivity_{}.svg", k + 1)
@@ -74,19 +91,7 @@ impl SensitivitySpec {
         );
         for (k, o) in doc.outputs.iter().enumerate() {
             md.push_str(&format!("### `{}` = {:.6}\n\n", o.name, o.value));
-            let rows = o
-                .sensitivities
-                .iter()
-                .take(doc.top)
-                .map(|e| {
-                    vec![
-                        e.param.clone(),
-                        format!("{}", e.value),
-                        format!("{:.4e}", e.derivative),
-                        format!("{:+.4}", e.normalized),
-                    ]
-                })
-                .collect();
+            let rows = rows(&o.sensitivities, doc.top);
             let header = ["Parameter", "Value", "dy/dp", "(p/y) dy/dp"]
                 .map(String::from)
                 .to_vec();
