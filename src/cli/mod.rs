@@ -126,6 +126,9 @@ pub enum Command {
         /// Print one JSON document.
         #[arg(long)]
         json: bool,
+        /// Print CSV: mode, input, output, re, im, magnitude, controllability, observability.
+        #[arg(long)]
+        csv: bool,
     },
     /// Transfer function of one input-output pair: poles, transmission zeros, gain, factored form.
     Tf {
@@ -383,6 +386,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             model,
             speed,
             json,
+            csv,
         } => {
             let v = vehicle::load(&file)?;
             let kind = parse_kind(&model)?;
@@ -394,6 +398,37 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             let doc = study::residues_doc(&v, kind, speed, &output, &inputs)?;
             if json {
                 print_json(&doc)
+            } else if csv {
+                let header = [
+                    "mode",
+                    "input",
+                    "output",
+                    "re",
+                    "im",
+                    "magnitude",
+                    "controllability",
+                    "observability",
+                ]
+                .map(String::from)
+                .to_vec();
+                let rows = doc
+                    .residues
+                    .iter()
+                    .map(|r| {
+                        vec![
+                            r.mode.clone(),
+                            r.input.clone(),
+                            r.output.clone(),
+                            format!("{:e}", r.re),
+                            format!("{:e}", r.im),
+                            format!("{:e}", r.magnitude),
+                            format!("{:e}", r.controllability),
+                            format!("{:e}", r.observability),
+                        ]
+                    })
+                    .collect();
+                emit(&study::Table { header, rows }.to_csv());
+                Ok(())
             } else {
                 emit(&doc.to_text());
                 Ok(())
