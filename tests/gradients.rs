@@ -276,3 +276,59 @@ fn residue_magnitude_gradients_match_finite_differences() {
         }
     }
 }
+
+/// The model's declared A-sparsity (`model::enters_state_matrix`), which
+/// the Jacobian uses to skip parameters, is the true one: every parameter
+/// it excludes has exactly zero `dA/dp` in every model of both aircraft
+/// (mAEWing1 has pitch slopes, mAEWing2 five flaps), while the included
+/// ones reach A; and `state_matrix` equals `assemble(..).a` with its duals.
+#[test]
+fn declared_state_matrix_sparsity_is_exact() {
+    use flexdyn::model::{enters_state_matrix, state_matrix};
+    use nalgebra::{Dyn, U1};
+    use num_dual::DualDVec64;
+    for file in ["maewing1", "maewing2"] {
+        let v = flexdyn::vehicle::load(format!(
+            "{}/studies/{file}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        let paths = v.param_paths();
+        let np = paths.len();
+        let vd: flexdyn::Vehicle<DualDVec64> =
+            v.lift(&mut |k, _, x| DualDVec64::from_re(x).derivative(np, k));
+        for kind in [ModelKind::Rigid, ModelKind::Elastic, ModelKind::Sea] {
+            let full = assemble(&vd, kind).unwrap();
+            let a = state_matrix(&vd, kind).unwrap();
+            assert_eq!(a.shape(), full.a.shape());
+            let grads: Vec<_> = a
+                .iter()
+                .zip(full.a.iter())
+                .map(|(x, y)| {
+                    assert_eq!(x.re, y.re);
+                    let g = x.eps.clone().unwrap_generic(Dyn(np), U1);
+                    assert_eq!(g, y.eps.clone().unwrap_generic(Dyn(np), U1));
+                    g
+                })
+                .collect();
+            let (mut excluded, mut reaching) = (0, 0);
+            for (k, (path, _)) in paths.iter().enumerate() {
+                let touches = grads.iter().any(|g| g[k] != 0.0);
+                if enters_state_matrix(*path) {
+                    reaching += usize::from(touches);
+                } else {
+                    excluded += 1;
+                    assert!(
+                        !touches,
+                        "{file} {kind:?}: {path} is declared outside A but reaches it"
+                    );
+                }
+            }
+            assert!(excluded >= 15, "{file}: {excluded} excluded");
+            assert!(
+                reaching >= 10,
+                "{file} {kind:?}: {reaching} parameters reach A"
+            );
+        }
+    }
+}

@@ -17,11 +17,14 @@
 
 use crate::analysis::{modes, Modal};
 use crate::linalg::lift_pair;
-use crate::model::{assemble, sea_derivatives, ModelKind};
+use crate::model::{
+    assemble, enters_state_matrix, sea_derivatives, state_matrix, ModelKind, NondimDerivatives,
+    StateSpace,
+};
 use crate::vehicle::Vehicle;
 use crate::{Error, Scalar};
-use nalgebra::{Complex, DMatrix, DVector, Dyn, U1};
-use num_dual::{Derivative, DualDVec64, HyperDual64};
+use nalgebra::{Complex, Const, DMatrix, DVector, Dyn, SVector, U1};
+use num_dual::{Derivative, DualDVec64, DualSVec64, HyperDual64};
 use serde::Serialize;
 
 /// Values and exact Jacobian of named outputs with respect to named parameters.
@@ -156,113 +159,220 @@ pub fn jacobian(
     outputs: &[String],
     params: Option<&[String]>,
 ) -> Result<Jacobian, Error> {
-    let registry = v.params();
+    let registry = v.param_paths();
+    let names: Vec<String> = registry.iter().map(|(p, _)| p.name()).collect();
     let chosen: Vec<usize> = match params {
         None => (0..registry.len()).collect(),
         Some(list) => list
             .iter()
             .map(|name| {
-                registry
-                    .iter()
-                    .position(|p| &p.name == name)
-                    .ok_or_else(|| {
-                        Error::usage(format!(
-                            "unknown parameter `{name}` (see `flexdyn params FILE` for the names)"
-                        ))
-                    })
+                names.iter().position(|p| p == name).ok_or_else(|| {
+                    Error::usage(format!(
+                        "unknown parameter `{name}` (see `flexdyn params FILE` for the names)"
+                    ))
+                })
             })
             .collect::<Result<_, _>>()?,
     };
     let np = chosen.len();
     let m0 = assemble(v, kind)?;
     let modal = modes(&m0)?;
-    // One derivative direction per chosen parameter, one dual assembly, one
-    // lift per pole. (Blocks of DualSVec64<16> were measured slower: each
-    // block repeats the f64 bordered factorizations of every pole.)
-    let mut slot = vec![None; registry.len()];
-    for (pos, &k) in chosen.iter().enumerate() {
-        slot[k] = Some(pos);
-    }
-    let vd: Vehicle<DualDVec64> = v.lift(&mut |k, _, x| match slot[k] {
-        Some(pos) => DualDVec64::from_re(x).derivative(np, pos),
-        None => DualDVec64::from_re(x),
-    });
-    // First order: dlambda/dp = sum_kl P_kl dA_kl/dp with P = v w / (w v)
-    // (the classical w dA v / (w v), linalg::eig_derivative, accumulated
-    // over all parameters at once). Exact, and equal to round-off to the
-    // bordered lift of linalg::lift (tests/gradients.rs checks both), which
-    // costs far more in 89-direction duals.
-    let eig = &modal.eigen;
-    // dA/dp entries, extracted once for all poles
-    let mut da: Option<Vec<DVector<f64>>> = None;
-    let mut first_order =
-        |a: &DMatrix<DualDVec64>, i: usize| -> Result<Complex<DualDVec64>, Error> {
-            let n = eig.len();
-            let wv: Complex<f64> = (0..n).map(|k| eig.left[(i, k)] * eig.right[(k, i)]).sum();
-            let mut dre = DVector::<f64>::zeros(np);
-            let mut dim = DVector::<f64>::zeros(np);
-            let da = da.get_or_insert_with(|| {
-                // column-major: entry (k, l) at k + n l
-                a.iter()
-                    .map(|x| x.eps.clone().unwrap_generic(Dyn(np), U1))
-                    .collect()
-            });
-            for l in 0..n {
-                for k in 0..n {
-                    let p = eig.left[(i, k)] * eig.right[(l, i)] / wv;
-                    let g = &da[k + n * l];
-                    dre.axpy(p.re, g, 1.0);
-                    dim.axpy(p.im, g, 1.0);
-                }
-            }
-            let z = eig.values[i];
-            Ok(Complex::new(
-                DualDVec64::new(z.re, Derivative::some(dre)),
-                DualDVec64::new(z.im, Derivative::some(dim)),
-            ))
-        };
-    let ys = eval_outputs(v, &vd, kind, &modal, outputs, &mut first_order)?;
-    let values: Vec<f64> = ys.iter().map(|y| y.re).collect();
     let mut jac = DMatrix::<f64>::zeros(outputs.len(), np);
-    for (i, y) in ys.iter().enumerate() {
-        let g = y.eps.clone().unwrap_generic(Dyn(np), U1);
-        for (j, gj) in g.iter().enumerate() {
-            jac[(i, j)] = *gj;
+    let mut values = Vec::new();
+    let mut weights: Vec<Option<PoleWeights>> = vec![None; modal.eigen.len()];
+    // Forward mode in blocks of stack-allocated vector duals (no heap
+    // traffic per operation), each block seeding up to CHUNK parameters.
+    // Every block reuses the f64 eigenpairs through the first-order formula
+    // below, so blocking costs only the (cheap) assembly per block.
+    // Outputs that depend on A alone (poles, A entries) have exactly zero
+    // derivatives with respect to parameters that cannot enter A (declared
+    // by the model, model::enters_state_matrix): those are not seeded.
+    let a_only = outputs.iter().all(|o| depends_on_a_only(o));
+    let seeded: Vec<usize> = (0..np)
+        .filter(|&c| !a_only || enters_state_matrix(registry[chosen[c]].0))
+        .collect();
+    let blocks: Vec<&[usize]> = if seeded.is_empty() {
+        vec![&[]]
+    } else {
+        seeded.chunks(CHUNK).collect()
+    };
+    for block in blocks {
+        let params: Vec<usize> = block.iter().map(|&c| chosen[c]).collect();
+        let ys = jacobian_block::<CHUNK>(v, kind, &m0, &modal, outputs, &params, &mut weights)?;
+        for (i, y) in ys.iter().enumerate() {
+            let g = y.eps.unwrap_generic(Const::<CHUNK>, U1);
+            for (k, &c) in block.iter().enumerate() {
+                jac[(i, c)] = g[k];
+            }
+        }
+        if values.is_empty() {
+            values = ys.iter().map(|y| y.re).collect();
         }
     }
     Ok(Jacobian {
         outputs: outputs.to_vec(),
-        params: chosen.iter().map(|&k| registry[k].name.clone()).collect(),
-        param_values: chosen.iter().map(|&k| registry[k].value).collect(),
+        // the registry order for all parameters, else the caller's names
+        params: match params {
+            None => names,
+            Some(list) => list.to_vec(),
+        },
+        param_values: chosen.iter().map(|&k| registry[k].1).collect(),
         values,
         jac,
     })
 }
 
+/// True for outputs computed from the state matrix alone: pole quantities
+/// `<mode>.<quantity>` and `A[..]` entries.
+fn depends_on_a_only(name: &str) -> bool {
+    name.starts_with("A[")
+        || (!name.starts_with("residue(") && !name.contains('[') && name.contains('.'))
+}
+
+/// Parameters per forward-mode block of [`jacobian`] (measured on the
+/// mAEWing2 elastic model: 8 to 32 cost the same per parameter; 16 keeps
+/// the remainder block of small parameter lists cheap).
+const CHUNK: usize = 16;
+
+/// Real and imaginary parts of the first-order weights
+/// `P_kl = w_k v_l / (w v)` of one eigenvalue, column-major (`k + n l`).
+#[derive(Debug, Clone)]
+struct PoleWeights {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl PoleWeights {
+    fn new(eig: &crate::linalg::Eigen, i: usize) -> Self {
+        let n = eig.len();
+        let wv: Complex<f64> = (0..n).map(|k| eig.left[(i, k)] * eig.right[(k, i)]).sum();
+        let mut re = Vec::with_capacity(n * n);
+        let mut im = Vec::with_capacity(n * n);
+        for l in 0..n {
+            for k in 0..n {
+                let p = eig.left[(i, k)] * eig.right[(l, i)] / wv;
+                re.push(p.re);
+                im.push(p.im);
+            }
+        }
+        PoleWeights { re, im }
+    }
+}
+
+/// Values and derivatives of `outputs` with respect to the parameters
+/// `block` (registry indices, at most `N`), seeded as directions `0..`.
+fn jacobian_block<const N: usize>(
+    v: &Vehicle<f64>,
+    kind: ModelKind,
+    m0: &StateSpace<f64>,
+    modal: &Modal,
+    outputs: &[String],
+    block: &[usize],
+    weights: &mut [Option<PoleWeights>],
+) -> Result<Vec<DualSVec64<N>>, Error> {
+    let vd: Vehicle<DualSVec64<N>> =
+        v.lift(&mut |k, _, x| match block.iter().position(|&b| b == k) {
+            Some(pos) => DualSVec64::from_re(x).derivative(pos),
+            None => DualSVec64::from_re(x),
+        });
+    let eig = &modal.eigen;
+    // First order: dlambda/dp = sum_kl P_kl dA_kl/dp with P = v w / (w v)
+    // (the classical w dA v / (w v), linalg::eig_derivative, for all
+    // directions at once). Exact, and equal to round-off to the bordered
+    // lift of linalg::lift (tests/gradients.rs checks both).
+    let mut first_order =
+        |a: &DMatrix<DualSVec64<N>>, i: usize| -> Result<Complex<DualSVec64<N>>, Error> {
+            let p = weights[i].get_or_insert_with(|| PoleWeights::new(eig, i));
+            let mut dre = SVector::<f64, N>::zeros();
+            let mut dim = SVector::<f64, N>::zeros();
+            // column-major, as the weights
+            let none = Derivative::none();
+            for (idx, x) in a.iter().enumerate() {
+                if x.eps != none {
+                    let g = x.eps.unwrap_generic(Const::<N>, U1);
+                    dre.axpy(p.re[idx], &g, 1.0);
+                    dim.axpy(p.im[idx], &g, 1.0);
+                }
+            }
+            let z = eig.values[i];
+            Ok(Complex::new(
+                DualSVec64::new(z.re, Derivative::some(dre)),
+                DualSVec64::new(z.im, Derivative::some(dim)),
+            ))
+        };
+    eval_outputs(v, &vd, kind, m0, modal, outputs, &mut first_order)
+}
+
 /// Eigenvalue `index` of a dual model matrix.
 type PoleFn<'a, T> = dyn FnMut(&DMatrix<T>, usize) -> Result<Complex<T>, Error> + 'a;
 
+/// The model of a lifted vehicle, built only as far as the outputs need:
+/// `A` alone for poles and `A[..]` entries, the full model for the rest.
+struct LazyModel<'a, T: Scalar> {
+    vd: &'a Vehicle<T>,
+    kind: ModelKind,
+    a: DMatrix<T>,
+    full: Option<StateSpace<T>>,
+}
+
+impl<'a, T: Scalar> LazyModel<'a, T> {
+    fn new(vd: &'a Vehicle<T>, kind: ModelKind) -> Result<Self, Error> {
+        if kind == ModelKind::Sea {
+            // the residualization gives A and the rest together
+            let full = assemble(vd, kind)?;
+            return Ok(LazyModel {
+                vd,
+                kind,
+                a: full.a.clone(),
+                full: Some(full),
+            });
+        }
+        Ok(LazyModel {
+            vd,
+            kind,
+            a: state_matrix(vd, kind)?,
+            full: None,
+        })
+    }
+    fn full(&mut self) -> Result<&StateSpace<T>, Error> {
+        if self.full.is_none() {
+            self.full = Some(assemble(self.vd, self.kind)?);
+        }
+        // just built or already there
+        self.full
+            .as_ref()
+            .ok_or_else(|| Error::usage("model assembly failed".to_string()))
+    }
+}
+
 /// Evaluate the named outputs on a vehicle lifted to `T`, using the f64
-/// modal data `modal` of the same vehicle (each pole lifted once).
+/// model `m0` (for names) and modal data `modal` of the same vehicle (each
+/// pole lifted once).
 ///
 /// `pole(a, index)` gives eigenvalue `index` of the dual model matrix `a`.
 fn eval_outputs<T: Scalar>(
     v: &Vehicle<f64>,
     vd: &Vehicle<T>,
     kind: ModelKind,
+    m0: &StateSpace<f64>,
     modal: &Modal,
     outputs: &[String],
     pole: &mut PoleFn<'_, T>,
 ) -> Result<Vec<T>, Error> {
-    let md = assemble(vd, kind)?;
-    let derivs = (kind != ModelKind::Elastic).then(|| sea_derivatives(vd, &md));
+    let mut md = LazyModel::new(vd, kind)?;
+    let mut derivs: Option<NondimDerivatives<T>> = None;
     let mut lifted: Vec<Option<Complex<T>>> = vec![None; modal.eigen.len()];
     let mut out = Vec::with_capacity(outputs.len());
     for name in outputs {
-        let x: T = if let Some(x) = matrix_entry(&md, name)? {
-            x
+        let x: T = if let Some((mat, i, j)) = matrix_entry(m0, name)? {
+            match mat {
+                Matrix::A => md.a[(i, j)].clone(),
+                Matrix::B => md.full()?.b[(i, j)].clone(),
+                Matrix::C => md.full()?.c[(i, j)].clone(),
+                Matrix::D => md.full()?.d[(i, j)].clone(),
+            }
         } else if let Some(spec) = name.strip_prefix("residue(") {
-            residue_magnitude(&md, modal, kind, name, spec)?
+            residue_magnitude(md.full()?, modal, kind, name, spec)?
         } else if let Some((mode, q)) = name.rsplit_once('.') {
             let p = modal.pole(mode).ok_or_else(|| {
                 let known: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
@@ -282,11 +392,14 @@ fn eval_outputs<T: Scalar>(
                 ))
             })?
         } else {
-            let d = derivs.as_ref().ok_or_else(|| {
-                Error::usage(format!(
+            if kind == ModelKind::Elastic {
+                return Err(Error::usage(format!(
                     "output `{name}`: derivative outputs exist for the rigid and SEA models only"
-                ))
-            })?;
+                )));
+            }
+            if derivs.is_none() {
+                derivs = Some(sea_derivatives(vd, md.full()?));
+            }
             let key = match name.as_str() {
                 "CL_alpha" | "CL_q" | "CM_alpha" | "CM_q" => name.clone(),
                 other => {
@@ -299,8 +412,11 @@ fn eval_outputs<T: Scalar>(
                     format!("{coef}delta[{j}]")
                 }
             };
-            d.named()
+            derivs
+                .as_ref()
+                .map(|d| d.named())
                 .into_iter()
+                .flatten()
                 .find(|(n, _)| n == &key)
                 .map(|(_, x)| x)
                 .ok_or_else(|| Error::usage(format!("output `{name}`: unknown derivative")))?
@@ -310,20 +426,27 @@ fn eval_outputs<T: Scalar>(
     Ok(out)
 }
 
-/// `A[row,col]`, `B[state,input]`, `C[output,state]`, `D[output,input]` of
-/// the model, by state, input and output names (`None`: not a matrix name).
-fn matrix_entry<T: Scalar>(
-    m: &crate::model::StateSpace<T>,
-    name: &str,
-) -> Result<Option<T>, Error> {
+/// Which model matrix an output names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Matrix {
+    A,
+    B,
+    C,
+    D,
+}
+
+/// `A[row,col]`, `B[state,input]`, `C[output,state]`, `D[output,input]`
+/// resolved by the state, input and output names of `m`: the matrix and
+/// the entry's indices (`None`: not a matrix name).
+fn matrix_entry(m: &StateSpace<f64>, name: &str) -> Result<Option<(Matrix, usize, usize)>, Error> {
     let Some((mat, rest)) = name.split_once('[') else {
         return Ok(None);
     };
     let (matrix, rows, cols) = match mat {
-        "A" => (&m.a, &m.states, &m.states),
-        "B" => (&m.b, &m.states, &m.inputs),
-        "C" => (&m.c, &m.outputs, &m.states),
-        "D" => (&m.d, &m.outputs, &m.inputs),
+        "A" => (Matrix::A, &m.states, &m.states),
+        "B" => (Matrix::B, &m.states, &m.inputs),
+        "C" => (Matrix::C, &m.outputs, &m.states),
+        "D" => (Matrix::D, &m.outputs, &m.inputs),
         _ => return Ok(None),
     };
     let inner = rest.strip_suffix(']').unwrap_or(rest);
@@ -337,7 +460,7 @@ fn matrix_entry<T: Scalar>(
     let (r, c) = inner.split_once(',').ok_or_else(bad)?;
     let i = rows.iter().position(|x| x == r.trim()).ok_or_else(bad)?;
     let j = cols.iter().position(|x| x == c.trim()).ok_or_else(bad)?;
-    Ok(Some(matrix[(i, j)].clone()))
+    Ok(Some((matrix, i, j)))
 }
 
 /// Exact Hessians `d2 y / dp_j dp_k` of `outputs` w.r.t. `params`, one
@@ -377,7 +500,8 @@ pub fn hessian(
                 .ok_or_else(|| Error::usage(format!("unknown parameter `{name}`")))
         })
         .collect::<Result<_, _>>()?;
-    let modal = modes(&assemble(v, kind)?)?;
+    let m0 = assemble(v, kind)?;
+    let modal = modes(&m0)?;
     let np = idx.len();
     let mut out = vec![DMatrix::<f64>::zeros(np, np); outputs.len()];
     let mut lift = |a: &DMatrix<HyperDual64>, i: usize| -> Result<Complex<HyperDual64>, Error> {
@@ -395,7 +519,7 @@ pub fn hessian(
                 }
                 h
             });
-            let ys = eval_outputs(v, &vd, kind, &modal, outputs, &mut lift)?;
+            let ys = eval_outputs(v, &vd, kind, &m0, &modal, outputs, &mut lift)?;
             for (o, y) in ys.iter().enumerate() {
                 out[o][(j, k)] = y.eps1eps2;
                 out[o][(k, j)] = y.eps1eps2;

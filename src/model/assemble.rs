@@ -5,7 +5,7 @@
 //! normalized by `qbar S cbar`).
 
 use super::{ModelKind, StateSpace};
-use crate::vehicle::{RateConvention, Vehicle};
+use crate::vehicle::{ParamPath, RateConvention, Vehicle};
 use crate::Scalar;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
@@ -75,8 +75,8 @@ fn state_names(n: usize) -> Vec<String> {
     s
 }
 
-/// The rigid block A_R (paper Eq. 24, upper left) and B_R.
-fn rigid_rows<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>, b: &mut DMatrix<T>) {
+/// The rigid block A_R (paper Eq. 24, upper left).
+fn rigid_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>) {
     let r = &veh.rigid;
     let mv = d.m.clone() * d.v.clone();
     // u row (Eq. 5 with Eq. 11): X_u u + X_alpha alpha - g theta + X_q q
@@ -87,12 +87,17 @@ fn rigid_rows<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>, b: &m
     // alpha row (Eq. 7 with Eq. 13, divided by V): Z_u/V, Z_alpha/V, 1 + Z_q/V
     a[(1, 0)] = -(d.cl0.clone() * d.qs.clone() * 2.0) / (mv.clone() * d.v.clone());
     a[(1, 1)] = -(d.qs.clone() * (r.cl_alpha.clone() + r.cd_0.clone())) / mv.clone();
-    a[(1, 3)] = T::one() - d.qs.clone() * r.cl_q.clone() * d.c2v.clone() / mv.clone();
+    a[(1, 3)] = T::one() - d.qs.clone() * r.cl_q.clone() * d.c2v.clone() / mv;
     // theta row: theta' = q
     a[(2, 3)] = T::one();
     // q row (Eq. 9 with Eq. 15): M_alpha, M_q (M_u = 0)
     a[(3, 1)] = d.qsc.clone() * r.cm_alpha.clone() / d.iyy.clone();
     a[(3, 3)] = d.qsc.clone() * r.cm_q.clone() * d.c2v.clone() / d.iyy.clone();
+}
+
+/// The rigid rows of B (X_delta, Z_delta / V, M_delta; Eqs. 11-15).
+fn rigid_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, b: &mut DMatrix<T>) {
+    let mv = d.m.clone() * d.v.clone();
     for (j, c) in veh.controls.iter().enumerate() {
         b[(0, j)] = -(d.qs.clone() * c.cd.clone()) / d.m.clone();
         b[(1, j)] = -(d.qs.clone() * c.cl.clone()) / mv.clone();
@@ -112,7 +117,8 @@ pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
     let nc = veh.n_controls();
     let mut a = DMatrix::<T>::zeros(4, 4);
     let mut b = DMatrix::<T>::zeros(4, nc);
-    rigid_rows(veh, &d, &mut a, &mut b);
+    rigid_a(veh, &d, &mut a);
+    rigid_b(veh, &d, &mut b);
     let mut outputs: Vec<String> = state_names(0);
     let mut c = DMatrix::<T>::identity(4, 4);
     if has_slopes(veh) {
@@ -138,15 +144,12 @@ pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
     }
 }
 
-/// The fully elastic (nDOF) model, paper Eq. 24 (A) and the B of Sec. III.B.1.
-pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
-    let d = dims(veh);
+/// A of the fully elastic (nDOF) model, paper Eq. 24.
+fn elastic_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
     let n = veh.n_modes();
-    let nc = veh.n_controls();
     let ns = 4 + 2 * n;
     let mut a = DMatrix::<T>::zeros(ns, ns);
-    let mut b = DMatrix::<T>::zeros(ns, nc);
-    rigid_rows(veh, &d, &mut a, &mut b);
+    rigid_a(veh, d, &mut a);
     let mv = d.m.clone() * d.v.clone();
     let (eta, etadot) = (4, 4 + n);
     for (i, mode) in veh.modes.iter().enumerate() {
@@ -170,10 +173,66 @@ pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
         }
         a[(row, eta + i)] -= w.clone() * w.clone();
         a[(row, etadot + i)] -= mode.damping.clone() * w * 2.0;
+    }
+    a
+}
+
+/// B of the fully elastic model (Sec. III.B.1): rigid rows and the modal
+/// forces `Xi_i,delta_j / M_i`.
+fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
+    let n = veh.n_modes();
+    let nc = veh.n_controls();
+    let mut b = DMatrix::<T>::zeros(4 + 2 * n, nc);
+    rigid_b(veh, d, &mut b);
+    for (i, mode) in veh.modes.iter().enumerate() {
+        let xi = d.qsc.clone() / mode.generalized_mass.clone();
         for j in 0..nc {
-            b[(row, j)] = xi.clone() * mode.cq_delta[j].clone();
+            b[(4 + n + i, j)] = xi.clone() * mode.cq_delta[j].clone();
         }
     }
+    b
+}
+
+/// Whether a registry parameter can change the state matrix `A` of any
+/// model: all but the control derivatives and `CQ_delta` (they enter `B`
+/// only), the pitch slopes (`C` only) and the span (no model uses it). A
+/// declared sparsity pattern, as OpenMDAO's `declare_partials`: gradients
+/// of eigenvalues skip the other parameters (their derivatives are exactly
+/// zero). The tests check it against dual-number assembly.
+pub fn enters_state_matrix(path: ParamPath) -> bool {
+    !matches!(
+        path,
+        ParamPath::Control(..)
+            | ParamPath::ModeEntry(_, "CQ_delta", _)
+            | ParamPath::Mode(_, "pitch_slope")
+            | ParamPath::Field("reference.span")
+    )
+}
+
+/// The state matrix `A` alone (no names, B, C or D): what eigenvalue
+/// sensitivities and speed sweeps need. Equal to `assemble(veh, kind)?.a`.
+pub fn state_matrix<T: Scalar>(
+    veh: &Vehicle<T>,
+    kind: ModelKind,
+) -> Result<DMatrix<T>, ModelError> {
+    let d = dims(veh);
+    match kind {
+        ModelKind::Rigid => {
+            let mut a = DMatrix::<T>::zeros(4, 4);
+            rigid_a(veh, &d, &mut a);
+            Ok(a)
+        }
+        ModelKind::Elastic => Ok(elastic_a(veh, &d)),
+        ModelKind::Sea => Ok(residualize(veh, &elastic(veh))?.a),
+    }
+}
+
+/// The fully elastic (nDOF) model, paper Eq. 24 (A) and the B of Sec. III.B.1.
+pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
+    let d = dims(veh);
+    let nc = veh.n_controls();
+    let a = elastic_a(veh, &d);
+    let b = elastic_b(veh, &d);
     let (c, outputs) = elastic_outputs(veh);
     let ny = c.nrows();
     StateSpace {
@@ -182,7 +241,7 @@ pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
         b,
         c,
         d: DMatrix::zeros(ny, nc),
-        states: state_names(n),
+        states: state_names(veh.n_modes()),
         inputs: veh.controls.iter().map(|c| c.name.clone()).collect(),
         outputs,
         speed: d.v.clone(),

@@ -12,7 +12,9 @@
 pub mod assemble;
 pub mod derivatives;
 
-pub use assemble::{assemble, elastic, residualize, rigid, ModelError};
+pub use assemble::{
+    assemble, elastic, enters_state_matrix, residualize, rigid, state_matrix, ModelError,
+};
 pub use derivatives::{sea_derivatives, NondimDerivatives};
 
 use crate::Scalar;

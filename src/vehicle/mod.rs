@@ -118,6 +118,67 @@ pub struct Vehicle<T> {
     pub modes: Vec<Mode<T>>,
 }
 
+/// Where a registry parameter lives in a [`Vehicle`]; displays as its
+/// dotted name (`mass.iyy`, `controls[3].CL`, `modes[1].CQ_eta[2]`) and
+/// compares equal to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamPath {
+    /// A top-level group's field: `reference.area`, `rigid.CL_alpha`, ...
+    Field(&'static str),
+    /// `controls[j].<field>`.
+    Control(usize, &'static str),
+    /// `modes[i].<field>`.
+    Mode(usize, &'static str),
+    /// `modes[i].<field>[j]`.
+    ModeEntry(usize, &'static str, usize),
+}
+
+impl std::fmt::Display for ParamPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            ParamPath::Field(name) => f.write_str(name),
+            ParamPath::Control(j, field) => write!(f, "controls[{j}].{field}"),
+            ParamPath::Mode(i, field) => write!(f, "modes[{i}].{field}"),
+            ParamPath::ModeEntry(i, field, j) => write!(f, "modes[{i}].{field}[{j}]"),
+        }
+    }
+}
+
+impl ParamPath {
+    /// The dotted name (as `to_string`, allocated once).
+    pub fn name(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::with_capacity(32);
+        // writing to a String cannot fail
+        let _ = write!(s, "{self}");
+        s
+    }
+}
+
+impl PartialEq<&str> for ParamPath {
+    fn eq(&self, name: &&str) -> bool {
+        // `<prefix>[<i>]<rest>` with `i` written as Display writes it
+        fn index<'a>(s: &'a str, prefix: &str, i: usize) -> Option<&'a str> {
+            let (num, rest) = s.strip_prefix(prefix)?.strip_prefix('[')?.split_once(']')?;
+            let canonical =
+                num == "0" || (!num.starts_with('0') && num.bytes().all(|b| b.is_ascii_digit()));
+            (canonical && num.parse::<usize>().ok()? == i).then_some(rest)
+        }
+        let field = |rest: Option<&str>, f: &str| rest.and_then(|r| r.strip_prefix('.')) == Some(f);
+        match *self {
+            ParamPath::Field(f) => f == *name,
+            ParamPath::Control(j, f) => field(index(name, "controls", j), f),
+            ParamPath::Mode(i, f) => field(index(name, "modes", i), f),
+            ParamPath::ModeEntry(i, f, j) => {
+                index(name, "modes", i)
+                    .and_then(|r| r.strip_prefix('.'))
+                    .and_then(|r| index(r, f, j))
+                    == Some("")
+            }
+        }
+    }
+}
+
 /// One entry of the parameter registry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Param {
@@ -132,35 +193,43 @@ impl<T: Clone> Vehicle<T> {
     /// Map every differentiable number, with its dotted name, to a new
     /// scalar type. The one walk over all parameters (the registry).
     pub fn map_named<U>(&self, f: &mut impl FnMut(&str, &T) -> U) -> Vehicle<U> {
+        self.map_fields(&mut |path, x| f(&path.to_string(), x))
+    }
+
+    /// Map every differentiable number to a new scalar type, with its
+    /// [`ParamPath`] (the registry walk of [`Vehicle::map_named`] without
+    /// formatting the names: what dual seeding uses).
+    pub fn map_fields<U>(&self, f: &mut impl FnMut(ParamPath, &T) -> U) -> Vehicle<U> {
+        use ParamPath::{Control as C, Field as F, Mode as M, ModeEntry as E};
         let r = &self.reference;
         let reference = Reference {
-            area: f("reference.area", &r.area),
-            chord: f("reference.chord", &r.chord),
-            span: f("reference.span", &r.span),
+            area: f(F("reference.area"), &r.area),
+            chord: f(F("reference.chord"), &r.chord),
+            span: f(F("reference.span"), &r.span),
         };
         let mass = MassProps {
             mass: match &self.mass.mass {
-                MassSpec::Weight(w) => MassSpec::Weight(f("mass.weight", w)),
-                MassSpec::Mass(m) => MassSpec::Mass(f("mass.mass", m)),
+                MassSpec::Weight(w) => MassSpec::Weight(f(F("mass.weight"), w)),
+                MassSpec::Mass(m) => MassSpec::Mass(f(F("mass.mass"), m)),
             },
-            iyy: f("mass.iyy", &self.mass.iyy),
+            iyy: f(F("mass.iyy"), &self.mass.iyy),
         };
         let flight = Flight {
-            speed: f("flight.speed", &self.flight.speed),
+            speed: f(F("flight.speed"), &self.flight.speed),
             air: match &self.flight.air {
-                Air::Altitude(h) => Air::Altitude(f("flight.altitude", h)),
-                Air::Density(d) => Air::Density(f("flight.density", d)),
+                Air::Altitude(h) => Air::Altitude(f(F("flight.altitude"), h)),
+                Air::Density(d) => Air::Density(f(F("flight.density"), d)),
             },
         };
         let g = &self.rigid;
         let rigid = Rigid {
-            cl_alpha: f("rigid.CL_alpha", &g.cl_alpha),
-            cl_q: f("rigid.CL_q", &g.cl_q),
-            cm_alpha: f("rigid.CM_alpha", &g.cm_alpha),
-            cm_q: f("rigid.CM_q", &g.cm_q),
-            cd_0: f("rigid.CD_0", &g.cd_0),
-            cd_alpha: f("rigid.CD_alpha", &g.cd_alpha),
-            cd_q: f("rigid.CD_q", &g.cd_q),
+            cl_alpha: f(F("rigid.CL_alpha"), &g.cl_alpha),
+            cl_q: f(F("rigid.CL_q"), &g.cl_q),
+            cm_alpha: f(F("rigid.CM_alpha"), &g.cm_alpha),
+            cm_q: f(F("rigid.CM_q"), &g.cm_q),
+            cd_0: f(F("rigid.CD_0"), &g.cd_0),
+            cd_alpha: f(F("rigid.CD_alpha"), &g.cd_alpha),
+            cd_q: f(F("rigid.CD_q"), &g.cd_q),
         };
         let controls = self
             .controls
@@ -169,9 +238,9 @@ impl<T: Clone> Vehicle<T> {
             .map(|(j, c)| Control {
                 name: c.name.clone(),
                 description: c.description.clone(),
-                cl: f(&format!("controls[{j}].CL"), &c.cl),
-                cd: f(&format!("controls[{j}].CD"), &c.cd),
-                cm: f(&format!("controls[{j}].CM"), &c.cm),
+                cl: f(C(j, "CL"), &c.cl),
+                cd: f(C(j, "CD"), &c.cd),
+                cm: f(C(j, "CM"), &c.cm),
             })
             .collect();
         let modes = self
@@ -179,7 +248,7 @@ impl<T: Clone> Vehicle<T> {
             .iter()
             .enumerate()
             .map(|(i, m)| {
-                let mut s = |field: &str, v: &T| f(&format!("modes[{i}].{field}"), v);
+                let mut s = |field: &'static str, v: &T| f(M(i, field), v);
                 let frequency_hz = s("frequency_hz", &m.frequency_hz);
                 let damping = s("damping", &m.damping);
                 let generalized_mass = s("generalized_mass", &m.generalized_mass);
@@ -189,19 +258,16 @@ impl<T: Clone> Vehicle<T> {
                 let cm_etadot = s("CM_etadot", &m.cm_etadot);
                 let cq_alpha = s("CQ_alpha", &m.cq_alpha);
                 let cq_q = s("CQ_q", &m.cq_q);
-                let mut arr = |field: &str, v: &[T]| -> Vec<U> {
+                let mut arr = |field: &'static str, v: &[T]| -> Vec<U> {
                     v.iter()
                         .enumerate()
-                        .map(|(j, x)| f(&format!("modes[{i}].{field}[{j}]"), x))
+                        .map(|(j, x)| f(E(i, field, j), x))
                         .collect()
                 };
                 let cq_eta = arr("CQ_eta", &m.cq_eta);
                 let cq_etadot = arr("CQ_etadot", &m.cq_etadot);
                 let cq_delta = arr("CQ_delta", &m.cq_delta);
-                let pitch_slope = m
-                    .pitch_slope
-                    .as_ref()
-                    .map(|p| f(&format!("modes[{i}].pitch_slope"), p));
+                let pitch_slope = m.pitch_slope.as_ref().map(|p| f(M(i, "pitch_slope"), p));
                 Mode {
                     name: m.name.clone(),
                     frequency_hz,
@@ -269,12 +335,20 @@ impl Vehicle<f64> {
         out
     }
 
+    /// The registry's paths and values, in [`Vehicle::params`] order, without
+    /// formatting names or units (cheap: what gradient evaluation uses).
+    pub fn param_paths(&self) -> Vec<(ParamPath, f64)> {
+        let mut out = Vec::with_capacity(64);
+        self.map_fields(&mut |path, v| out.push((path, *v)));
+        out
+    }
+
     /// Lift to scalar type `T`, each parameter through `seed(index, name,
     /// value)` where `index` is its position in [`Vehicle::params`].
-    pub fn lift<T: Scalar>(&self, seed: &mut impl FnMut(usize, &str, f64) -> T) -> Vehicle<T> {
+    pub fn lift<T: Scalar>(&self, seed: &mut impl FnMut(usize, ParamPath, f64) -> T) -> Vehicle<T> {
         let mut k = 0;
-        self.map_named(&mut |name, v| {
-            let t = seed(k, name, *v);
+        self.map_fields(&mut |path, v| {
+            let t = seed(k, path, *v);
             k += 1;
             t
         })
@@ -282,7 +356,7 @@ impl Vehicle<f64> {
 
     /// Lift to `T` with no derivative parts.
     pub fn constant<T: Scalar>(&self) -> Vehicle<T> {
-        self.map_named(&mut |_, v| T::cst(*v))
+        self.map_fields(&mut |_, v| T::cst(*v))
     }
 
     /// A copy with one named parameter replaced; `None` if no such name.
@@ -368,5 +442,37 @@ pub fn param_unit(name: &str, units: Units, rates: RateConvention) -> String {
         }
         "CL_eta" | "CM_eta" | "CQ_eta" => "per unit eta".into(),
         _ => "-".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_display_as_the_registry_names_in_registry_order() {
+        let v = load(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/studies/maewing1.toml"
+        ))
+        .unwrap();
+        let names: Vec<String> = v.params().into_iter().map(|p| p.name).collect();
+        let paths = v.param_paths();
+        assert_eq!(names.len(), paths.len());
+        for (name, (path, _)) in names.iter().zip(&paths) {
+            assert_eq!(&path.to_string(), name);
+            assert_eq!(&path.name(), name);
+            assert!(*path == name.as_str());
+        }
+        assert_eq!(
+            ParamPath::ModeEntry(1, "CQ_eta", 2).name(),
+            "modes[1].CQ_eta[2]"
+        );
+        assert_eq!(ParamPath::Control(3, "CL").name(), "controls[3].CL");
+        assert!(ParamPath::Field("mass.iyy") != "mass.ixx");
+        assert!(ParamPath::Mode(1, "damping") != "modes[01].damping");
+        assert!(ParamPath::Mode(1, "damping") != "modes[1].dampingx");
+        assert!(ParamPath::ModeEntry(1, "CQ_eta", 2) != "modes[1].CQ_eta[2]x");
+        assert!(ParamPath::Control(0, "CL") != "modes[0].CL");
     }
 }
