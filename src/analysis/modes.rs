@@ -125,7 +125,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
         .iter()
         .map(|&i| {
             let p: Vec<f64> = (0..n)
-                .map(|k| (e.left[(i, k)] * e.right[(k, i)]).norm())
+                .map(|k| (e.left[(i, k)] * e.right[(k, i)]).norm_sqr().sqrt())
                 .collect();
             let total: f64 = p.iter().sum::<f64>().max(f64::MIN_POSITIVE);
             groups

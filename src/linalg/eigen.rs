@@ -2,7 +2,7 @@
 //! eigenvectors, normalized so that `W V = I` (the left eigenvectors are the
 //! rows of `V^-1`, paper Eq. 43 `M^-1`).
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
 /// Errors from the dense linear algebra.
@@ -114,57 +114,128 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
         .ok_or(LinalgError::NoConvergence)?
         .unpack();
     let scale = a.norm().max(f64::MIN_POSITIVE);
-    let ac = a.map(|x| Complex::new(x, 0.0));
-    let qc = q.map(|x| Complex::new(x, 0.0));
-    // One eigenvalue per 1x1 block and the Im > 0 one of each 2x2 block,
-    // with its vector from back-substitution on T (as LAPACK's trevc),
-    // checked by its residual on A, else by inverse iteration.
-    let mut pairs: Vec<(Complex<f64>, nalgebra::DVector<Complex<f64>>)> = Vec::with_capacity(n);
+    // One eigenvalue per 1x1 block and the Im > 0 one of each 2x2 block:
+    // (lambda, block start, 2x2 block?).
+    let mut reps: Vec<(Complex<f64>, usize, bool)> = Vec::with_capacity(n);
     let mut p = 0;
     while p < n {
         let two = p + 1 < n && t[(p + 1, p)] != 0.0;
-        let lams: Vec<Complex<f64>> = if two {
+        if two {
             let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
             let half_tr = 0.5 * (a11 + a22);
             let disc = 0.25 * (a11 - a22) * (a11 - a22) + a12 * a21;
             if disc < 0.0 {
-                vec![Complex::new(half_tr, (-disc).sqrt())]
+                reps.push((Complex::new(half_tr, (-disc).sqrt()), p, true));
             } else {
-                vec![
-                    Complex::new(half_tr + disc.sqrt(), 0.0),
-                    Complex::new(half_tr - disc.sqrt(), 0.0),
-                ]
+                reps.push((Complex::new(half_tr + disc.sqrt(), 0.0), p, true));
+                reps.push((Complex::new(half_tr - disc.sqrt(), 0.0), p, true));
             }
+            p += 2;
         } else {
-            vec![Complex::new(t[(p, p)], 0.0)]
-        };
-        for lam in lams {
-            let y = schur_vector(&t, p, two, lam, scale);
-            let mut v = &qc * y;
-            let ok = normalize(&mut v) && (&ac * &v - &v * lam).norm() <= 1e-8 * scale;
-            if !ok {
-                v = inverse_iteration(&ac, lam, scale, pairs.len())?;
-            }
-            if lam.im != 0.0 {
-                pairs.push((lam.conj(), v.map(|x| x.conj())));
-            }
-            pairs.push((lam, v));
+            reps.push((Complex::new(t[(p, p)], 0.0), p, false));
+            p += 1;
         }
-        p += if two { 2 } else { 1 };
     }
-    pairs.sort_by(|(x, _), (y, _)| {
-        let kx = (x.norm(), x.re, -x.im);
-        let ky = (y.norm(), y.re, -y.im);
-        kx.partial_cmp(&ky).unwrap_or(std::cmp::Ordering::Equal)
-    });
-    let values: Vec<Complex<f64>> = pairs.iter().map(|(z, _)| *z).collect();
+    // Right and left vectors of T by substitution (as LAPACK's trevc), as
+    // real and imaginary parts side by side, Y = [Re y | Im y | Re l | Im l],
+    // so that checking them on T and mapping them by Q are two small real
+    // matrix products.
+    let m = reps.len();
+    let mut y = DMatrix::<f64>::zeros(n, 4 * m);
+    let mut buf = vec![Complex::new(0.0, 0.0); n];
+    for (j, &(lam, p, two)) in reps.iter().enumerate() {
+        schur_vector(&t, p, two, lam, scale, &mut buf);
+        for (k, z) in buf.iter().enumerate() {
+            (y[(k, j)], y[(k, m + j)]) = (z.re, z.im);
+        }
+        schur_left_vector(&t, p, two, lam, scale, &mut buf);
+        for (k, z) in buf.iter().enumerate() {
+            (y[(k, 2 * m + j)], y[(k, 3 * m + j)]) = (z.re, z.im);
+        }
+    }
+    let ty = &t * y.columns(0, 2 * m);
+    let qy = &q * &y;
+    let cplx = |mat: &DMatrix<f64>, col: usize, k: usize| Complex::new(mat[(k, col)], mat[(k, m + col)]);
+    let left_of = |j: usize, k: usize| Complex::new(qy[(k, 2 * m + j)], qy[(k, 3 * m + j)]);
+    // Per representative: the right vector is `v = Q y / f` (unit norm,
+    // largest entry real positive) and the left one `w = Q l / s` with
+    // `w v = 1`, or, where the residual check on T fails (repeated
+    // eigenvalues; equal to the check on A, as Q is orthogonal), a vector
+    // from inverse iteration on A and no left vector from T.
+    enum Source {
+        Schur { f: Complex<f64>, s: Complex<f64> },
+        Inverse(DVector<Complex<f64>>),
+    }
+    let mut sources = Vec::with_capacity(m);
+    for (j, &(lam, _, _)) in reps.iter().enumerate() {
+        let (mut res, mut ynorm) = (0.0, 0.0);
+        for k in 0..n {
+            let yk = cplx(&y, j, k);
+            res += (cplx(&ty, j, k) - lam * yk).norm_sqr();
+            ynorm += yk.norm_sqr();
+        }
+        let ok = ynorm.is_finite() && ynorm > 0.0 && res <= 1e-16 * scale * scale * ynorm;
+        if !ok {
+            sources.push(Source::Inverse(inverse_iteration(a, lam, scale, j)?));
+            continue;
+        }
+        let (mut nrm2, mut kmax, mut max) = (0.0, 0, -1.0);
+        for k in 0..n {
+            let x = cplx(&qy, j, k).norm_sqr();
+            nrm2 += x;
+            if x > max {
+                (kmax, max) = (k, x);
+            }
+        }
+        let vmax = cplx(&qy, j, kmax);
+        let f = vmax / max.sqrt() * nrm2.sqrt();
+        let wv: Complex<f64> = (0..n).map(|k| left_of(j, k) * cplx(&qy, j, k)).sum::<Complex<f64>>() / f;
+        if !(wv.norm_sqr() > 0.0 && wv.norm_sqr().is_finite()) {
+            return Err(LinalgError::Defective {
+                condition: f64::INFINITY,
+            });
+        }
+        sources.push(Source::Schur { f, s: wv });
+    }
+    // Every eigenvalue: (lambda, representative, conjugate?), ordered by
+    // modulus, then real part, then Im > 0 first.
+    let mut order: Vec<(Complex<f64>, usize, bool)> = Vec::with_capacity(n);
+    for (j, &(lam, _, _)) in reps.iter().enumerate() {
+        order.push((lam, j, false));
+        if lam.im != 0.0 {
+            order.push((lam.conj(), j, true));
+        }
+    }
+    let key = |z: &Complex<f64>| (z.norm_sqr(), z.re, -z.im);
+    order.sort_by(|x, y| key(&x.0).partial_cmp(&key(&y.0)).unwrap_or(std::cmp::Ordering::Equal));
+    let values: Vec<Complex<f64>> = order.iter().map(|o| o.0).collect();
     let mut right = DMatrix::<Complex<f64>>::zeros(n, n);
-    for (j, (_, v)) in pairs.iter().enumerate() {
-        right.set_column(j, v);
+    let mut left = DMatrix::<Complex<f64>>::zeros(n, n);
+    let mut from_schur = true;
+    for (col, &(_, j, conj)) in order.iter().enumerate() {
+        let c = |z: Complex<f64>| if conj { z.conj() } else { z };
+        match &sources[j] {
+            Source::Schur { f, s } => {
+                for k in 0..n {
+                    right[(k, col)] = c(cplx(&qy, j, k) / f);
+                    left[(col, k)] = c(left_of(j, k) / s);
+                }
+            }
+            Source::Inverse(v) => {
+                from_schur = false;
+                for k in 0..n {
+                    right[(k, col)] = c(v[k]);
+                }
+            }
+        }
     }
-    let left = right.clone().try_inverse().ok_or(LinalgError::Defective {
-        condition: f64::INFINITY,
-    })?;
+    // For distinct eigenvalues the rows of W are those of V^-1 to
+    // round-off; with any vector from inverse iteration, W = V^-1 itself.
+    if !from_schur {
+        left = right.clone().try_inverse().ok_or(LinalgError::Defective {
+            condition: f64::INFINITY,
+        })?;
+    }
     let condition = right.norm() * left.norm();
     if !condition.is_finite() || condition > 1e10 {
         return Err(LinalgError::Defective { condition });
@@ -187,11 +258,11 @@ fn schur_vector(
     two: bool,
     lam: Complex<f64>,
     scale: f64,
-) -> nalgebra::DVector<Complex<f64>> {
-    let n = t.nrows();
+    y: &mut [Complex<f64>],
+) {
     let c = |x: f64| Complex::new(x, 0.0);
     let tiny = f64::EPSILON * scale;
-    let mut y = nalgebra::DVector::<Complex<f64>>::zeros(n);
+    y.fill(c(0.0));
     let end = if two {
         // (T_bb - lam I) y_b = 0 from the row with the larger entries
         let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
@@ -210,7 +281,7 @@ fn schur_vector(
         p + 1
     };
     let guard = |d: Complex<f64>| {
-        if d.norm() < tiny {
+        if d.norm_sqr() < tiny * tiny {
             Complex::new(tiny, 0.0)
         } else {
             d
@@ -240,40 +311,113 @@ fn schur_vector(
             r -= 1;
         }
     }
-    y
+}
+
+/// Left eigenvector `y` (`y^T T = lam y^T`) of the quasi-triangular Schur
+/// factor for eigenvalue `lam` of the block at `p`: zero above the block,
+/// the block's own left null vector, then forward substitution downward
+/// (the transpose of [`schur_vector`]). Unnormalized.
+fn schur_left_vector(
+    t: &DMatrix<f64>,
+    p: usize,
+    two: bool,
+    lam: Complex<f64>,
+    scale: f64,
+    y: &mut [Complex<f64>],
+) {
+    let n = t.nrows();
+    let c = |x: f64| Complex::new(x, 0.0);
+    let tiny = f64::EPSILON * scale;
+    y.fill(c(0.0));
+    let start = if two {
+        // (T_bb - lam I)^T y_b = 0 from the row with the larger entries
+        let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
+        let r1 = (c(a21), lam - a11);
+        let r2 = (lam - a22, c(a12));
+        let (y0, y1) = if r1.0.norm() + r1.1.norm() >= r2.0.norm() + r2.1.norm() {
+            r1
+        } else {
+            r2
+        };
+        y[p] = y0;
+        y[p + 1] = y1;
+        p + 2
+    } else {
+        y[p] = c(1.0);
+        p + 1
+    };
+    let guard = |d: Complex<f64>| {
+        if d.norm_sqr() < tiny * tiny {
+            Complex::new(tiny, 0.0)
+        } else {
+            d
+        }
+    };
+    let mut r = start;
+    while r < n {
+        // block below: rows (r, r+1) if T[r+1, r] != 0, else row r
+        let two_below = r + 1 < n && t[(r + 1, r)] != 0.0;
+        let rhs = |j: usize| -> Complex<f64> {
+            -(p..r).map(|k| y[k] * t[(k, j)]).sum::<Complex<f64>>()
+        };
+        if two_below {
+            let (i0, i1) = (r, r + 1);
+            let (b0, b1) = (rhs(i0), rhs(i1));
+            // [[T00 - lam, T10], [T01, T11 - lam]] (y0, y1) = (b0, b1)
+            let m00 = c(t[(i0, i0)]) - lam;
+            let m01 = c(t[(i1, i0)]);
+            let m10 = c(t[(i0, i1)]);
+            let m11 = c(t[(i1, i1)]) - lam;
+            let det = guard(m00 * m11 - m01 * m10);
+            y[i0] = (b0 * m11 - m01 * b1) / det;
+            y[i1] = (m00 * b1 - m10 * b0) / det;
+            r += 2;
+        } else {
+            y[r] = rhs(r) / guard(c(t[(r, r)]) - lam);
+            r += 1;
+        }
+    }
 }
 
 /// Scale to unit 2-norm with the largest entry real positive; false if the
 /// vector is zero or not finite.
-fn normalize(x: &mut nalgebra::DVector<Complex<f64>>) -> bool {
+fn normalize(x: &mut DVector<Complex<f64>>) -> bool {
     let nrm = x.norm();
     if !(nrm.is_finite() && nrm > 0.0) {
         return false;
     }
-    let (kmax, _) =
-        x.iter().enumerate().fold(
-            (0, -1.0),
-            |(k, m), (i, v)| {
-                if v.norm() > m {
-                    (i, v.norm())
-                } else {
-                    (k, m)
-                }
-            },
-        );
-    let phase = x[kmax] / x[kmax].norm();
+    let mut kmax = 0;
+    let mut max = -1.0;
+    for (i, v) in x.iter().enumerate() {
+        if v.norm_sqr() > max {
+            (kmax, max) = (i, v.norm_sqr());
+        }
+    }
+    let phase = x[kmax] / max.sqrt();
     *x /= phase * nrm;
     true
 }
 
+/// `||M v - lambda v||` for real `M`.
+fn residual(a: &DMatrix<f64>, v: &DVector<Complex<f64>>, lam: Complex<f64>) -> f64 {
+    let mut r = v * (-lam);
+    for (j, vj) in v.iter().enumerate() {
+        for (ri, aij) in r.iter_mut().zip(a.column(j).iter()) {
+            *ri += vj * *aij;
+        }
+    }
+    r.norm()
+}
+
 /// Unit right eigenvector for eigenvalue `z`, largest entry real positive.
 fn inverse_iteration(
-    ac: &DMatrix<Complex<f64>>,
+    a: &DMatrix<f64>,
     z: Complex<f64>,
     scale: f64,
     seed: usize,
-) -> Result<nalgebra::DVector<Complex<f64>>, LinalgError> {
-    let n = ac.nrows();
+) -> Result<DVector<Complex<f64>>, LinalgError> {
+    let n = a.nrows();
+    let ac = a.map(|x| Complex::new(x, 0.0));
     // Real eigenvalues get a real shift (and so an exactly real eigenvector).
     let im = if z.im == 0.0 { 0.0 } else { 1e-10 * scale };
     let shift = z + Complex::new(1e-10 * scale, im);
@@ -285,7 +429,7 @@ fn inverse_iteration(
     // A start vector unlikely to be orthogonal to any eigenvector, different
     // for each index `seed`, so that the copies of a semisimple repeated
     // eigenvalue get independent vectors of its eigenspace.
-    let mut x = nalgebra::DVector::<Complex<f64>>::from_fn(n, |i, _| {
+    let mut x = DVector::<Complex<f64>>::from_fn(n, |i, _| {
         Complex::new(0.5 + (1.3 * ((i + 1) * (seed + 1)) as f64).cos(), 0.0)
     });
     for _ in 0..2 {
@@ -298,7 +442,7 @@ fn inverse_iteration(
             });
         }
     }
-    let resid = (ac * &x - &x * z).norm();
+    let resid = residual(a, &x, z);
     if resid.is_nan() || resid > 1e-8 * scale {
         return Err(LinalgError::NoConvergence);
     }

@@ -27,7 +27,7 @@ pub use track::{track, TrackOptions, Tracking};
 
 use crate::analysis::modes::{identify, PoleKind};
 use crate::linalg::{eigen, Eigen, LinalgError};
-use crate::model::{assemble, ModelError, ModelKind};
+use crate::model::{assemble, state_matrix, ModelError, ModelKind};
 use crate::vehicle::{Air, Vehicle};
 use crate::Scalar;
 use nalgebra::{Complex, DMatrix};
@@ -93,11 +93,11 @@ impl SpeedSystem for VehicleSystem {
         &self.states
     }
     fn matrix(&self, speed: f64) -> Result<DMatrix<f64>, FlutterError> {
-        Ok(assemble(&self.veh.at_speed(speed), self.kind)?.a)
+        Ok(state_matrix(&self.veh.at_speed(speed), self.kind)?)
     }
     fn matrix_dual(&self, speed: Dual64) -> Result<DMatrix<Dual64>, FlutterError> {
         let v: Vehicle<Dual64> = self.veh.constant();
-        Ok(assemble(&v.at_speed(speed), self.kind)?.a)
+        Ok(state_matrix(&v.at_speed(speed), self.kind)?)
     }
 }
 
@@ -286,18 +286,27 @@ pub fn sweep<S: SpeedSystem + Sync>(
     opts: &SweepOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<FlutterSweep, FlutterError> {
-    use rayon::prelude::*;
     let grid = opts.grid()?;
-    let (_, e0) = eig_of(sys, grid[0])?;
-    let mut pre: std::collections::HashMap<u64, Result<Eigen, FlutterError>> = grid
-        .par_iter()
-        .map(|&v| (v.to_bits(), eig_of(sys, v).map(|x| x.1)))
-        .collect();
-    let mut eig_at = |v: f64| match pre.remove(&v.to_bits()) {
-        Some(r) => r,
-        None => eig_of(sys, v).map(|x| x.1),
-    };
-    let t = track(&grid, &mut eig_at, &opts.track, progress)?;
+    let e0 = eig_of(sys, grid[0])?.1;
+    // The grid's decompositions and the correlations of neighbouring grid
+    // speeds are computed in parallel, a block at a time, by a producer
+    // thread (with rayon's pool) while this thread tracks the blocks before
+    // them; what bisection adds, the tracker computes itself.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Block>(2);
+    let t = std::thread::scope(|scope| {
+        let grid = &grid;
+        scope.spawn(move || {
+            for start in (0..grid.len()).step_by(Block::LEN) {
+                if tx.send(Block::compute(sys, grid, start)).is_err() {
+                    break; // the tracker stopped
+                }
+            }
+        });
+        let pre = std::cell::RefCell::new(Prefetch::new(sys, grid, rx));
+        let mut eig_at = |v: f64| pre.borrow_mut().eigen(v);
+        let mut corr_at = |from: f64, to: f64| pre.borrow_mut().correlation(from, to);
+        track::track_with(grid, &mut eig_at, &mut corr_at, &opts.track, progress)
+    })?;
     let n = e0.len();
     // Names from the identification at the first speed (paper Tables 5, 10).
     let poles = identify(&e0, sys.states());
@@ -411,6 +420,97 @@ pub fn sweep<S: SpeedSystem + Sync>(
         refinements: t.refinements,
         weak_steps: t.weak_steps,
     })
+}
+
+/// Decompositions and neighbour correlations of a block of grid speeds.
+struct Block {
+    /// Grid index of `eig[0]`.
+    start: usize,
+    eig: Vec<Option<Result<Eigen, FlutterError>>>,
+    /// `corr[i]`: from grid speed `start + i` to `start + i + 1`.
+    corr: Vec<Option<DMatrix<f64>>>,
+}
+
+impl Block {
+    /// Grid speeds per block: small blocks keep the working set in cache
+    /// (decomposing the whole grid up front was measured slower).
+    const LEN: usize = 128;
+
+    /// The block from grid index `start`, in parallel.
+    fn compute<S: SpeedSystem + Sync>(sys: &S, grid: &[f64], start: usize) -> Block {
+        use rayon::prelude::*;
+        let end = (start + Self::LEN).min(grid.len());
+        let eig: Vec<_> = grid[start..end]
+            .par_iter()
+            .map(|&v| Some(eig_of(sys, v).map(|x| x.1)))
+            .collect();
+        let corr = eig
+            .par_windows(2)
+            .map(|w| match (&w[0], &w[1]) {
+                (Some(Ok(e0)), Some(Ok(e1))) if e0.len() == e1.len() => {
+                    Some(track::correlation_matrix(e0, e1))
+                }
+                _ => None,
+            })
+            .collect();
+        Block { start, eig, corr }
+    }
+
+    fn contains(&self, k: usize) -> bool {
+        (self.start..self.start + self.eig.len()).contains(&k)
+    }
+}
+
+/// The tracker's source of grid decompositions: blocks arrive in grid
+/// order from the producer; speeds off the grid (bisection) or not
+/// delivered are computed here.
+struct Prefetch<'a, S> {
+    sys: &'a S,
+    position: std::collections::HashMap<u64, usize>,
+    block: Option<Block>,
+    blocks: std::sync::mpsc::Receiver<Block>,
+}
+
+impl<'a, S: SpeedSystem> Prefetch<'a, S> {
+    fn new(sys: &'a S, grid: &[f64], blocks: std::sync::mpsc::Receiver<Block>) -> Self {
+        Prefetch {
+            sys,
+            position: grid
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (v.to_bits(), k))
+                .collect(),
+            block: None,
+            blocks,
+        }
+    }
+
+    fn eigen(&mut self, v: f64) -> Result<Eigen, FlutterError> {
+        if let Some(&k) = self.position.get(&v.to_bits()) {
+            // blocks come in order; skip to the one holding k
+            while self.block.as_ref().is_none_or(|b| b.start + b.eig.len() <= k) {
+                match self.blocks.recv() {
+                    Ok(b) => self.block = Some(b),
+                    Err(_) => break,
+                }
+            }
+            if let Some(b) = self.block.as_mut().filter(|b| b.contains(k)) {
+                if let Some(r) = b.eig[k - b.start].take() {
+                    return r;
+                }
+            }
+        }
+        eig_of(self.sys, v).map(|x| x.1)
+    }
+
+    fn correlation(&mut self, from: f64, to: f64) -> Option<DMatrix<f64>> {
+        let i = *self.position.get(&from.to_bits())?;
+        let j = *self.position.get(&to.to_bits())?;
+        let b = self.block.as_mut()?;
+        (j == i + 1 && b.contains(i) && b.contains(j))
+            .then(|| b.corr[i - b.start].take())
+            .flatten()
+    }
 }
 
 struct Refined {

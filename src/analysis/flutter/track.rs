@@ -19,7 +19,7 @@
 
 use super::FlutterError;
 use crate::linalg::Eigen;
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
 
 /// Tracking settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,25 +77,40 @@ struct Head {
 
 /// Correlation `c_ij` of right eigenvector `j` of `to` with direction `i`
 /// of `from` (module docs).
-pub fn correlation_matrix(from: &Eigen, to: &Eigen) -> Vec<Vec<f64>> {
-    let n = from.len();
-    let a = &from.left * &to.right; // a[(i, j)] = w_i(from) v_j(to)
-    let mut c = vec![vec![0.0; n]; n];
-    for j in 0..n {
-        let total: f64 = (0..n).map(|i| a[(i, j)].norm()).sum::<f64>();
-        let total = if total > 0.0 { total } else { 1.0 };
-        for (i, row) in c.iter_mut().enumerate() {
-            row[j] = a[(i, j)].norm() / total;
+pub fn correlation_matrix(from: &Eigen, to: &Eigen) -> DMatrix<f64> {
+    // a[(i, j)] = w_i(from) v_j(to); |a_ij| as sqrt(re^2 + im^2): the
+    // entries are O(condition), far from overflow, and this is several
+    // times faster than hypot
+    let mut c = complex_product(&from.left, &to.right).map(abs);
+    for mut col in c.column_iter_mut() {
+        let total: f64 = col.sum();
+        if total > 0.0 {
+            col /= total;
         }
     }
     c
 }
 
+/// `X Y` for complex matrices as four real products (nalgebra multiplies
+/// real matrices with a blocked kernel, complex ones entry by entry).
+fn complex_product(x: &DMatrix<Complex<f64>>, y: &DMatrix<Complex<f64>>) -> DMatrix<Complex<f64>> {
+    let (xr, xi) = (x.map(|z| z.re), x.map(|z| z.im));
+    let (yr, yi) = (y.map(|z| z.re), y.map(|z| z.im));
+    let re = &xr * &yr - &xi * &yi;
+    let im = &xr * &yi + &xi * &yr;
+    re.zip_map(&im, Complex::new)
+}
+
+/// `|z|` without `hypot`'s overflow guard (magnitudes here are modest).
+fn abs(z: Complex<f64>) -> f64 {
+    z.norm_sqr().sqrt()
+}
+
 /// Distance weight of candidate `lam` against prediction `pred` made from
 /// `last` (module docs).
 pub fn distance_weight(lam: Complex<f64>, pred: Complex<f64>, last: Complex<f64>) -> f64 {
-    let r = (4.0 * (pred - last).norm()).max(1e-3 * (1.0 + last.norm()));
-    let d = (lam - pred).norm() / r;
+    let r = (4.0 * abs(pred - last)).max(1e-3 * (1.0 + abs(last)));
+    let d = abs(lam - pred) / r;
     1.0 / (1.0 + d * d)
 }
 
@@ -104,6 +119,23 @@ pub fn distance_weight(lam: Complex<f64>, pred: Complex<f64>, last: Complex<f64>
 pub fn track(
     grid: &[f64],
     eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+    opts: &TrackOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Tracking, FlutterError> {
+    track_with(grid, eig_at, &mut |_, _| None, opts, progress)
+}
+
+/// Correlation matrix between the decompositions at two speeds, if already
+/// known (`None`: the tracker computes it).
+pub type CorrelationAt<'a> = dyn FnMut(f64, f64) -> Option<DMatrix<f64>> + 'a;
+
+/// [`track`], taking the correlation of a step from `corr_at(from, to)`
+/// when it has it (the sweep computes those of neighbouring grid speeds in
+/// parallel, together with the decompositions).
+pub fn track_with(
+    grid: &[f64],
+    eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+    corr_at: &mut CorrelationAt<'_>,
     opts: &TrackOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Tracking, FlutterError> {
@@ -127,38 +159,51 @@ pub fn track(
         prev: None,
     };
     for (k, &s) in grid.iter().enumerate().skip(1) {
-        head = step(head, s, 0, eig_at, opts, &mut out)?;
+        head = step(head, s, None, 0, eig_at, corr_at, opts, &mut out)?;
         progress(k, grid.len());
     }
     Ok(out)
 }
 
+/// One step of the tracker from `head` to speed `to`, whose decomposition
+/// is `known` if a weak step already computed it.
+#[allow(clippy::too_many_arguments)]
 fn step(
     head: Head,
     to: f64,
+    known: Option<Eigen>,
     depth: usize,
     eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+    corr_at: &mut CorrelationAt<'_>,
     opts: &TrackOptions,
     out: &mut Tracking,
 ) -> Result<Head, FlutterError> {
     let can_refine = depth < opts.max_refinements;
     let bisect = |head: Head,
+                  known: Option<Eigen>,
                   eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
+                  corr_at: &mut CorrelationAt<'_>,
                   out: &mut Tracking|
      -> Result<Head, FlutterError> {
         let mid = 0.5 * (head.speed + to);
         out.refinements += 1;
-        let h = step(head, mid, depth + 1, eig_at, opts, out)?;
-        step(h, to, depth + 1, eig_at, opts, out)
+        let h = step(head, mid, None, depth + 1, eig_at, corr_at, opts, out)?;
+        step(h, to, known, depth + 1, eig_at, corr_at, opts, out)
     };
-    let e1 = match eig_at(to) {
+    let from_grid = known.is_none();
+    let e1 = match known.map_or_else(|| eig_at(to), Ok) {
         Ok(e) => e,
         // A (nearly) defective matrix exactly at this speed: step around it.
-        Err(FlutterError::Eigen { .. }) if can_refine => return bisect(head, eig_at, out),
+        Err(FlutterError::Eigen { .. }) if can_refine => {
+            return bisect(head, None, eig_at, corr_at, out)
+        }
         Err(err) => return Err(err),
     };
     let n = head.perm.len();
-    let c = correlation_matrix(&head.eig, &e1);
+    let c = from_grid
+        .then(|| corr_at(head.speed, to))
+        .flatten()
+        .unwrap_or_else(|| correlation_matrix(&head.eig, &e1));
     // predictor per branch
     let last: Vec<Complex<f64>> = head.perm.iter().map(|&i| head.eig.values[i]).collect();
     // (no predictor on the first step: eigenvector correlation alone)
@@ -171,26 +216,30 @@ fn step(
         ),
         _ => None,
     };
-    // score[b][j] for branch b (at index perm[b] of head) and candidate j
-    let score: Vec<Vec<f64>> = (0..n)
-        .map(|b| {
-            let i = head.perm[b];
-            (0..n)
-                .map(|j| {
-                    let wgt = pred
-                        .as_ref()
-                        .map_or(1.0, |p| distance_weight(e1.values[j], p[b], last[b]));
-                    c[i][j] * wgt
-                })
-                .collect()
-        })
-        .collect();
+    // score[(b, j)] for branch b (at index perm[b] of head) and candidate j
+    // distance_weight with the radius of each branch computed once
+    let inv_r2: Option<Vec<f64>> = pred.as_ref().map(|p| {
+        p.iter()
+            .zip(&last)
+            .map(|(p, l)| {
+                let r = (4.0 * abs(p - l)).max(1e-3 * (1.0 + abs(*l)));
+                1.0 / (r * r)
+            })
+            .collect()
+    });
+    let score = DMatrix::<f64>::from_fn(n, n, |b, j| {
+        let wgt = match (&pred, &inv_r2) {
+            (Some(p), Some(k)) => 1.0 / (1.0 + (e1.values[j] - p[b]).norm_sqr() * k[b]),
+            _ => 1.0,
+        };
+        c[(head.perm[b], j)] * wgt
+    });
     let assign = hungarian_max(&score);
     let worst = (0..n)
-        .map(|b| score[b][assign[b]])
+        .map(|b| score[(b, assign[b])])
         .fold(f64::INFINITY, f64::min);
     if worst < opts.min_correlation && can_refine {
-        return bisect(head, eig_at, out);
+        return bisect(head, Some(e1), eig_at, corr_at, out);
     }
     if worst < opts.min_correlation {
         out.weak_steps.push(to);
@@ -200,7 +249,7 @@ fn step(
         let j = assign[b];
         out.values[b].push(e1.values[j]);
         out.index[b].push(j);
-        out.correlation[b].push(c[head.perm[b]][j]);
+        out.correlation[b].push(c[(head.perm[b], j)]);
     }
     Ok(Head {
         speed: to,
@@ -212,20 +261,20 @@ fn step(
 
 /// Maximum-weight perfect assignment (Hungarian algorithm, O(n^3)) on a
 /// square score matrix: `result[row] = column`.
-pub fn hungarian_max(score: &[Vec<f64>]) -> Vec<usize> {
-    let n = score.len();
+pub fn hungarian_max(score: &DMatrix<f64>) -> Vec<usize> {
+    let n = score.nrows();
+    assert_eq!(n, score.ncols(), "hungarian_max: square score matrix");
     if n == 0 {
         return vec![];
     }
     // minimize cost = max - score; 1-based potentials (e-maxx formulation)
     let big = score
         .iter()
-        .flatten()
         .copied()
         .filter(|x| x.is_finite())
         .fold(0.0, f64::max);
     let cost = |i: usize, j: usize| {
-        let s = score[i][j];
+        let s = score[(i, j)];
         if s.is_finite() {
             big - s
         } else {
@@ -237,11 +286,13 @@ pub fn hungarian_max(score: &[Vec<f64>]) -> Vec<usize> {
     let mut v = vec![0.0; n + 1];
     let mut p = vec![0usize; n + 1]; // p[j] = row matched to column j (1-based)
     let mut way = vec![0usize; n + 1];
+    let mut minv = vec![inf; n + 1];
+    let mut used = vec![false; n + 1];
     for i in 1..=n {
         p[0] = i;
         let mut j0 = 0;
-        let mut minv = vec![inf; n + 1];
-        let mut used = vec![false; n + 1];
+        minv.fill(inf);
+        used.fill(false);
         loop {
             used[j0] = true;
             let i0 = p[j0];
@@ -298,13 +349,9 @@ mod tests {
     #[test]
     fn hungarian_beats_greedy() {
         // greedy takes (0,0)=0.9 then (1,1)=0.1: total 1.0; optimum 0.8+0.8
-        let s = vec![vec![0.9, 0.8], vec![0.8, 0.1]];
+        let s = DMatrix::from_row_slice(2, 2, &[0.9, 0.8, 0.8, 0.1]);
         assert_eq!(hungarian_max(&s), vec![1, 0]);
-        let s = vec![
-            vec![0.1, 0.2, 0.95],
-            vec![0.9, 0.3, 0.1],
-            vec![0.2, 0.85, 0.3],
-        ];
+        let s = DMatrix::from_row_slice(3, 3, &[0.1, 0.2, 0.95, 0.9, 0.3, 0.1, 0.2, 0.85, 0.3]);
         assert_eq!(hungarian_max(&s), vec![2, 0, 1]);
     }
 }
