@@ -155,7 +155,8 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
     }
     let ty = &t * y.columns(0, 2 * m);
     let qy = &q * &y;
-    let cplx = |mat: &DMatrix<f64>, col: usize, k: usize| Complex::new(mat[(k, col)], mat[(k, m + col)]);
+    let cplx =
+        |mat: &DMatrix<f64>, col: usize, k: usize| Complex::new(mat[(k, col)], mat[(k, m + col)]);
     let left_of = |j: usize, k: usize| Complex::new(qy[(k, 2 * m + j)], qy[(k, 3 * m + j)]);
     // Per representative: the right vector is `v = Q y / f` (unit norm,
     // largest entry real positive) and the left one `w = Q l / s` with
@@ -189,7 +190,10 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
         }
         let vmax = cplx(&qy, j, kmax);
         let f = vmax / max.sqrt() * nrm2.sqrt();
-        let wv: Complex<f64> = (0..n).map(|k| left_of(j, k) * cplx(&qy, j, k)).sum::<Complex<f64>>() / f;
+        let wv: Complex<f64> = (0..n)
+            .map(|k| left_of(j, k) * cplx(&qy, j, k))
+            .sum::<Complex<f64>>()
+            / f;
         if !(wv.norm_sqr() > 0.0 && wv.norm_sqr().is_finite()) {
             return Err(LinalgError::Defective {
                 condition: f64::INFINITY,
@@ -207,7 +211,11 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
         }
     }
     let key = |z: &Complex<f64>| (z.norm_sqr(), z.re, -z.im);
-    order.sort_by(|x, y| key(&x.0).partial_cmp(&key(&y.0)).unwrap_or(std::cmp::Ordering::Equal));
+    order.sort_by(|x, y| {
+        key(&x.0)
+            .partial_cmp(&key(&y.0))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     let values: Vec<Complex<f64>> = order.iter().map(|o| o.0).collect();
     let mut right = DMatrix::<Complex<f64>>::zeros(n, n);
     let mut left = DMatrix::<Complex<f64>>::zeros(n, n);
@@ -357,9 +365,8 @@ fn schur_left_vector(
     while r < n {
         // block below: rows (r, r+1) if T[r+1, r] != 0, else row r
         let two_below = r + 1 < n && t[(r + 1, r)] != 0.0;
-        let rhs = |j: usize| -> Complex<f64> {
-            -(p..r).map(|k| y[k] * t[(k, j)]).sum::<Complex<f64>>()
-        };
+        let rhs =
+            |j: usize| -> Complex<f64> { -(p..r).map(|k| y[k] * t[(k, j)]).sum::<Complex<f64>>() };
         if two_below {
             let (i0, i1) = (r, r + 1);
             let (b0, b1) = (rhs(i0), rhs(i1));

@@ -289,20 +289,29 @@ pub fn sweep<S: SpeedSystem + Sync>(
     let grid = opts.grid()?;
     let e0 = eig_of(sys, grid[0])?.1;
     // The grid's decompositions and the correlations of neighbouring grid
-    // speeds are computed in parallel, a block at a time, by a producer
-    // thread (with rayon's pool) while this thread tracks the blocks before
-    // them; what bisection adds, the tracker computes itself.
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Block>(2);
+    // speeds are computed a block at a time by worker threads (as many as
+    // rayon's pool has; blocks dealt round-robin), while this thread tracks
+    // the blocks before them; what bisection adds, the tracker computes
+    // itself. (Plain threads rather than rayon tasks: the tracker would
+    // otherwise compete with spinning idle workers.)
+    let workers = rayon::current_num_threads().max(1);
     let t = std::thread::scope(|scope| {
         let grid = &grid;
-        scope.spawn(move || {
-            for start in (0..grid.len()).step_by(Block::LEN) {
-                if tx.send(Block::compute(sys, grid, start)).is_err() {
-                    break; // the tracker stopped
-                }
-            }
-        });
-        let pre = std::cell::RefCell::new(Prefetch::new(sys, grid, rx));
+        let channels: Vec<std::sync::mpsc::Receiver<Block>> = (0..workers)
+            .map(|w| {
+                let (tx, rx) = std::sync::mpsc::sync_channel::<Block>(1);
+                scope.spawn(move || {
+                    let starts = (0..grid.len()).step_by(Block::LEN).skip(w).step_by(workers);
+                    for start in starts {
+                        if tx.send(Block::compute(sys, grid, start)).is_err() {
+                            break; // the tracker stopped
+                        }
+                    }
+                });
+                rx
+            })
+            .collect();
+        let pre = std::cell::RefCell::new(Prefetch::new(sys, grid, channels));
         let mut eig_at = |v: f64| pre.borrow_mut().eigen(v);
         let mut corr_at = |from: f64, to: f64| pre.borrow_mut().correlation(from, to);
         track::track_with(grid, &mut eig_at, &mut corr_at, &opts.track, progress)
@@ -364,52 +373,61 @@ pub fn sweep<S: SpeedSystem + Sync>(
         });
     }
     // Crossings of Re lambda = 0 between neighbouring tracked speeds.
-    let mut points = Vec::new();
+    // Each bracket is refined independently, in parallel.
+    use rayon::prelude::*;
+    let mut brackets = Vec::new();
     for (bi, br) in branches.iter().enumerate() {
         let b = br.track_index;
         for k in 0..t.speeds.len().saturating_sub(1) {
             let (r0, r1) = (t.values[b][k].re, t.values[b][k + 1].re);
-            let crosses = (r0 < 0.0 && r1 >= 0.0) || (r0 >= 0.0 && r1 < 0.0);
-            if !crosses {
-                continue;
+            if (r0 < 0.0 && r1 >= 0.0) || (r0 >= 0.0 && r1 < 0.0) {
+                brackets.push((bi, b, k, r0, r1));
             }
-            let p = refine_crossing(sys, &t, b, k, opts.tol)?;
-            let oscillatory = p.lambda.im.abs() > tiny;
-            if oscillatory && p.lambda.im < 0.0 {
-                continue; // reported by the conjugate branch
-            }
-            points.push(InstabilityPoint {
-                kind: if oscillatory {
-                    PointKind::Flutter
-                } else {
-                    PointKind::Divergence
-                },
-                branch: br.name.clone(),
-                branch_index: bi,
-                speed: p.speed,
-                frequency_hz: if oscillatory {
-                    p.lambda.im / (2.0 * PI)
-                } else {
-                    0.0
-                },
-                wn: p.lambda.norm(),
-                direction: if r1 >= r0 {
-                    Direction::Destabilizing
-                } else {
-                    Direction::Restabilizing
-                },
-                slope: p.dlambda_dv.re,
-                residual: p.lambda.re.abs(),
-                converged: p.converged,
-                eigenpair: PointEigen {
-                    lambda: p.lambda,
-                    right: p.right,
-                    left: p.left,
-                    dlambda_dv: p.dlambda_dv,
-                    a: p.a,
-                },
-            });
         }
+    }
+    let refined: Vec<Result<Refined, FlutterError>> = brackets
+        .par_iter()
+        .map(|&(_, b, k, _, _)| refine_crossing(sys, &t, b, k, opts.tol))
+        .collect();
+    let mut points = Vec::new();
+    for (&(bi, _, _, r0, r1), p) in brackets.iter().zip(refined) {
+        let br = &branches[bi];
+        let p = p?;
+        let oscillatory = p.lambda.im.abs() > tiny;
+        if oscillatory && p.lambda.im < 0.0 {
+            continue; // reported by the conjugate branch
+        }
+        points.push(InstabilityPoint {
+            kind: if oscillatory {
+                PointKind::Flutter
+            } else {
+                PointKind::Divergence
+            },
+            branch: br.name.clone(),
+            branch_index: bi,
+            speed: p.speed,
+            frequency_hz: if oscillatory {
+                p.lambda.im / (2.0 * PI)
+            } else {
+                0.0
+            },
+            wn: p.lambda.norm(),
+            direction: if r1 >= r0 {
+                Direction::Destabilizing
+            } else {
+                Direction::Restabilizing
+            },
+            slope: p.dlambda_dv.re,
+            residual: p.lambda.re.abs(),
+            converged: p.converged,
+            eigenpair: PointEigen {
+                lambda: p.lambda,
+                right: p.right,
+                left: p.left,
+                dlambda_dv: p.dlambda_dv,
+                a: p.a,
+            },
+        });
     }
     points.sort_by(|a, b| a.speed.total_cmp(&b.speed));
     Ok(FlutterSweep {
@@ -434,18 +452,17 @@ struct Block {
 impl Block {
     /// Grid speeds per block: small blocks keep the working set in cache
     /// (decomposing the whole grid up front was measured slower).
-    const LEN: usize = 128;
+    const LEN: usize = 64;
 
-    /// The block from grid index `start`, in parallel.
-    fn compute<S: SpeedSystem + Sync>(sys: &S, grid: &[f64], start: usize) -> Block {
-        use rayon::prelude::*;
+    /// The block from grid index `start`.
+    fn compute<S: SpeedSystem>(sys: &S, grid: &[f64], start: usize) -> Block {
         let end = (start + Self::LEN).min(grid.len());
         let eig: Vec<_> = grid[start..end]
-            .par_iter()
+            .iter()
             .map(|&v| Some(eig_of(sys, v).map(|x| x.1)))
             .collect();
         let corr = eig
-            .par_windows(2)
+            .windows(2)
             .map(|w| match (&w[0], &w[1]) {
                 (Some(Ok(e0)), Some(Ok(e1))) if e0.len() == e1.len() => {
                     Some(track::correlation_matrix(e0, e1))
@@ -461,18 +478,21 @@ impl Block {
     }
 }
 
-/// The tracker's source of grid decompositions: blocks arrive in grid
-/// order from the producer; speeds off the grid (bisection) or not
-/// delivered are computed here.
+/// The tracker's source of grid decompositions: block `b` comes from
+/// worker `b mod workers`, so taking the workers in turn gives the blocks
+/// in grid order; speeds off the grid (bisection) or not delivered are
+/// computed here.
 struct Prefetch<'a, S> {
     sys: &'a S,
     position: std::collections::HashMap<u64, usize>,
     block: Option<Block>,
-    blocks: std::sync::mpsc::Receiver<Block>,
+    workers: Vec<std::sync::mpsc::Receiver<Block>>,
+    /// Worker of the next block.
+    next: usize,
 }
 
 impl<'a, S: SpeedSystem> Prefetch<'a, S> {
-    fn new(sys: &'a S, grid: &[f64], blocks: std::sync::mpsc::Receiver<Block>) -> Self {
+    fn new(sys: &'a S, grid: &[f64], workers: Vec<std::sync::mpsc::Receiver<Block>>) -> Self {
         Prefetch {
             sys,
             position: grid
@@ -481,18 +501,27 @@ impl<'a, S: SpeedSystem> Prefetch<'a, S> {
                 .map(|(k, v)| (v.to_bits(), k))
                 .collect(),
             block: None,
-            blocks,
+            workers,
+            next: 0,
         }
     }
 
     fn eigen(&mut self, v: f64) -> Result<Eigen, FlutterError> {
         if let Some(&k) = self.position.get(&v.to_bits()) {
             // blocks come in order; skip to the one holding k
-            while self.block.as_ref().is_none_or(|b| b.start + b.eig.len() <= k) {
-                match self.blocks.recv() {
+            while self
+                .block
+                .as_ref()
+                .is_none_or(|b| b.start + b.eig.len() <= k)
+            {
+                let Some(rx) = self.workers.get(self.next) else {
+                    break;
+                };
+                match rx.recv() {
                     Ok(b) => self.block = Some(b),
                     Err(_) => break,
                 }
+                self.next = (self.next + 1) % self.workers.len();
             }
             if let Some(b) = self.block.as_mut().filter(|b| b.contains(k)) {
                 if let Some(r) = b.eig[k - b.start].take() {
