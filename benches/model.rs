@@ -1,4 +1,5 @@
-//! Assemble + eigen-decompose the mAEWing2 fully elastic model (10 states).
+//! Assemble + eigen-decompose the mAEWing2 fully elastic model (10 states);
+//! its exact Jacobian against one analysis and against finite differences.
 //! Run: `cargo bench --bench model`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexdyn::analysis::modes;
@@ -54,6 +55,47 @@ fn bench(c: &mut Criterion) {
                     None,
                 )
                 .expect("jacobian")
+            })
+        },
+    );
+    // The same Jacobian by central finite differences: two f64 analyses per
+    // parameter (what the exact Jacobian replaces).
+    let pole_values = |veh: &flexdyn::Vehicle<f64>| -> Vec<f64> {
+        let m = modes(&assemble(veh, ModelKind::Elastic).expect("model")).expect("eigen");
+        outputs
+            .iter()
+            .map(|o| {
+                let (mode, q) = o.rsplit_once('.').expect("mode.quantity");
+                let p = m.pole(mode).expect("pole");
+                if q == "wn" {
+                    p.wn
+                } else {
+                    p.zeta
+                }
+            })
+            .collect()
+    };
+    c.bench_function(
+        "maewing2 elastic: central finite differences, 10 pole outputs x 89 params",
+        |b| {
+            b.iter(|| {
+                let mut jac = vec![vec![0.0; np]; outputs.len()];
+                for j in 0..np {
+                    let shifted = |sign: f64| {
+                        v.lift(&mut |k, _, x| {
+                            if k == j {
+                                x + sign * 1e-6 * x.abs().max(1e-3)
+                            } else {
+                                x
+                            }
+                        })
+                    };
+                    let (hi, lo) = (pole_values(&shifted(1.0)), pole_values(&shifted(-1.0)));
+                    for (i, row) in jac.iter_mut().enumerate() {
+                        row[j] = hi[i] - lo[i];
+                    }
+                }
+                black_box(jac)
             })
         },
     );

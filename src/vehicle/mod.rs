@@ -145,12 +145,37 @@ impl std::fmt::Display for ParamPath {
 }
 
 impl ParamPath {
-    /// The dotted name (as `to_string`, allocated once).
+    /// The dotted name, as `to_string` gives it (built directly: gradient
+    /// calls name every parameter, and the formatting machinery was a
+    /// tenth of a Jacobian).
     pub fn name(&self) -> String {
-        use std::fmt::Write;
+        fn index(s: &mut String, i: usize) {
+            if i >= 10 {
+                index(s, i / 10);
+            }
+            s.push(char::from(b'0' + (i % 10) as u8));
+        }
         let mut s = String::with_capacity(32);
-        // writing to a String cannot fail
-        let _ = write!(s, "{self}");
+        match *self {
+            ParamPath::Field(name) => s.push_str(name),
+            ParamPath::Control(j, field) => {
+                s.push_str("controls[");
+                index(&mut s, j);
+                s.push_str("].");
+                s.push_str(field);
+            }
+            ParamPath::Mode(i, field) | ParamPath::ModeEntry(i, field, _) => {
+                s.push_str("modes[");
+                index(&mut s, i);
+                s.push_str("].");
+                s.push_str(field);
+                if let ParamPath::ModeEntry(_, _, j) = *self {
+                    s.push('[');
+                    index(&mut s, j);
+                    s.push(']');
+                }
+            }
+        }
         s
     }
 }
@@ -469,6 +494,14 @@ mod tests {
             "modes[1].CQ_eta[2]"
         );
         assert_eq!(ParamPath::Control(3, "CL").name(), "controls[3].CL");
+        assert_eq!(
+            ParamPath::ModeEntry(12, "CQ_delta", 105).name(),
+            "modes[12].CQ_delta[105]"
+        );
+        assert_eq!(
+            ParamPath::ModeEntry(12, "CQ_delta", 105).to_string(),
+            "modes[12].CQ_delta[105]"
+        );
         assert!(ParamPath::Field("mass.iyy") != "mass.ixx");
         assert!(ParamPath::Mode(1, "damping") != "modes[01].damping");
         assert!(ParamPath::Mode(1, "damping") != "modes[1].dampingx");
