@@ -152,11 +152,11 @@ pub enum Command {
     },
     /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
     Response(Box<ResponseArgs>),
-    /// Run a study file and write out/<study>/report.md and results.json.
+    /// Run a study file and write `out/<study>/report.md` and results.json.
     Run {
         /// Study file (TOML).
         study: PathBuf,
-        /// Output folder (default: out/<study name>).
+        /// Output folder (default: `out/<study name>`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Print the results document as JSON instead of the report.
@@ -209,7 +209,7 @@ pub struct ResponseArgs {
     /// Write the models' responses on one chart (SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// Write Bode magnitude (this file) and phase (<stem>_phase.svg) charts.
+    /// Write Bode magnitude (this file) and phase (`<stem>_phase.svg`) charts.
     #[arg(long)]
     pub bode: Option<PathBuf>,
     /// Output of the Bode charts (default: the first of --outputs).

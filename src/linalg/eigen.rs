@@ -66,7 +66,8 @@ pub enum LinalgError {
 /// eigenvectors (rows of `left`), with `left * right = I`.
 ///
 /// Right eigenvectors are scaled to unit 2-norm, with their largest entry
-/// real and positive; the left ones then follow from `W = V^-1`. Complex
+/// real and positive; the left ones to `w_i v_i = 1`, which makes `W` the
+/// inverse of `V` (to round-off for distinct eigenvalues). Complex
 /// conjugate pairs appear next to each other, the one with `Im > 0` first.
 #[derive(Debug, Clone)]
 pub struct Eigen {
@@ -90,11 +91,13 @@ impl Eigen {
 ///
 /// Eigenvalues and the Schur factors `A = Q T Q^T` from nalgebra's real
 /// Schur decomposition (Francis double-shift QR); each right eigenvector by
-/// back-substitution on the quasi-triangular `T` (as LAPACK's `trevc`),
-/// mapped by `Q` and checked by its residual on `A`; where the check fails
-/// (repeated eigenvalues), two steps of inverse iteration on `A - sigma I`
-/// instead. Left eigenvectors are the rows of `V^-1`. About 4x faster than
-/// faer's `evd_real` on the 10-state models (`cargo bench --bench model`).
+/// back-substitution on the quasi-triangular `T` and each left one by
+/// forward substitution (as LAPACK's `trevc`), both mapped by `Q`; the
+/// right ones are checked by their residual on `T` (equal to that on `A`).
+/// Where a check fails (repeated eigenvalues), two steps of inverse
+/// iteration on `A - sigma I` instead, and `W = V^-1` by LU. On the
+/// 10-state mAEWing2 model: 11-13 µs, two thirds of it the Schur step;
+/// faer 0.24's `evd_real` takes 23 µs (15 µs for eigenvalues alone).
 pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "eigen: matrix must be square");

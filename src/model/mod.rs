@@ -1,5 +1,5 @@
 //! State-space models of the paper (Section III.B): rigid, fully elastic and
-//! static-elastically adjusted (SEA), assembled from a [`Vehicle<T>`] for any
+//! static-elastically adjusted (SEA), assembled from a [`Vehicle<T>`](crate::vehicle::Vehicle) for any
 //! [`Scalar`] `T`.
 //!
 //! States, in the paper's order (Eq. 24): `u` (speed unit), `alpha`, `theta`

@@ -7,7 +7,7 @@
 //! `C_L0 = W / (qbar S)` (REFERENCE-DATA.md, in `X_alpha` and `Z_u`) changes
 //! with speed because assembly uses the swept speed.
 //!
-//! - [`track`]: every eigenvalue followed by eigenvector correlation, unique
+//! - [`mod@track`]: every eigenvalue followed by eigenvector correlation, unique
 //!   (Hungarian) assignment and adaptive bisection of weak steps.
 //! - Instability points: every crossing of `Re lambda = 0` on every branch,
 //!   oscillatory (flutter) or real (divergence), refined by safeguarded
