@@ -279,8 +279,10 @@ fn eig_of<S: SpeedSystem>(sys: &S, speed: f64) -> Result<(DMatrix<f64>, Eigen), 
 }
 
 /// Sweep any [`SpeedSystem`]: track, name branches, find and refine every
-/// crossing. The decompositions at the grid speeds are computed in parallel
-/// (rayon's global pool); tracking and refinement are sequential.
+/// crossing. The decompositions at the grid speeds (and the correlations of
+/// neighbouring ones) are computed by as many worker threads as rayon's
+/// global pool has, in blocks, while the tracker runs on the calling thread;
+/// the crossings are refined in parallel on rayon's pool.
 pub fn sweep<S: SpeedSystem + Sync>(
     sys: &S,
     opts: &SweepOptions,
