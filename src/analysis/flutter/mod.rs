@@ -31,7 +31,7 @@ use crate::model::{assemble, state_matrix, ModelError, ModelKind};
 use crate::vehicle::{Air, Vehicle};
 use crate::Scalar;
 use nalgebra::{Complex, DMatrix};
-use num_dual::{Dual64, DualDVec64};
+use num_dual::{Dual64, DualSVec64};
 use serde::Serialize;
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -685,7 +685,7 @@ pub fn lift_point<T: Scalar>(
 ) -> Result<(T, T), FlutterError> {
     let pe = &point.eigenpair;
     let v0 = point.speed;
-    let a_t = assemble(&veh.at_speed(T::cst(v0)), kind)?.a;
+    let a_t = state_matrix(&veh.at_speed(T::cst(v0)), kind)?;
     let n = pe.right.len();
     if a_t.nrows() != n || pe.a.nrows() != n {
         return Err(FlutterError::Range(
@@ -815,27 +815,39 @@ pub struct PointGradient {
 }
 
 /// Exact first derivatives of a crossing w.r.t. all parameters, by
-/// [`lift_point`] on a `DualDVec64` lift (one assembly).
+/// [`lift_point`] on stack vector-dual lifts (`DualSVec64<16>`, one
+/// assembly of `A` per block of 16 parameters). Parameters that cannot
+/// reach `A` ([`crate::model::enters_state_matrix`]) have exactly zero
+/// derivatives and are not seeded.
 pub fn point_gradient(
     veh: &Vehicle<f64>,
     kind: ModelKind,
     point: &InstabilityPoint,
 ) -> Result<PointGradient, FlutterError> {
-    let params = veh.params();
-    let np = params.len();
-    let vt: Vehicle<DualDVec64> = veh.lift(&mut |k, _, x| DualDVec64::from_re(x).derivative(np, k));
-    let (s, f) = lift_point(&vt, kind, point)?;
-    let grad = |d: DualDVec64| -> Vec<f64> {
-        d.eps
-            .unwrap_generic(nalgebra::Dyn(np), nalgebra::U1)
-            .iter()
-            .copied()
-            .collect()
-    };
+    const BLOCK: usize = 16;
+    let paths = veh.param_paths();
+    let np = paths.len();
+    let (mut speed, mut frequency_hz) = (vec![0.0; np], vec![0.0; np]);
+    let seeded: Vec<usize> = (0..np)
+        .filter(|&k| crate::model::enters_state_matrix(paths[k].0))
+        .collect();
+    for block in seeded.chunks(BLOCK) {
+        let vt: Vehicle<DualSVec64<BLOCK>> =
+            veh.lift(&mut |k, _, x| match block.iter().position(|&b| b == k) {
+                Some(pos) => DualSVec64::from_re(x).derivative(pos),
+                None => DualSVec64::from_re(x),
+            });
+        let (s, f) = lift_point(&vt, kind, point)?;
+        let gs = s.eps.unwrap_generic(nalgebra::Const::<BLOCK>, nalgebra::U1);
+        let gf = f.eps.unwrap_generic(nalgebra::Const::<BLOCK>, nalgebra::U1);
+        for (i, &k) in block.iter().enumerate() {
+            (speed[k], frequency_hz[k]) = (gs[i], gf[i]);
+        }
+    }
     Ok(PointGradient {
-        names: params.into_iter().map(|p| p.name).collect(),
-        speed: grad(s),
-        frequency_hz: grad(f),
+        names: paths.iter().map(|(p, _)| p.name()).collect(),
+        speed,
+        frequency_hz,
     })
 }
 
