@@ -145,14 +145,20 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
     // matrix products.
     let m = reps.len();
     let mut y = DMatrix::<f64>::zeros(n, 4 * m);
+    // Left vectors of T are the right vectors of the flipped transpose
+    // `F = J T^T J` (J reverses the order; F is again upper
+    // quasi-triangular, with T's block at p at n - p - size), read
+    // backwards: y^T T = lam y^T  <=>  F (J y) = lam (J y).
+    let flipped = DMatrix::<f64>::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
     let mut buf = vec![Complex::new(0.0, 0.0); n];
     for (j, &(lam, p, two)) in reps.iter().enumerate() {
         schur_vector(&t, p, two, lam, scale, &mut buf);
         for (k, z) in buf.iter().enumerate() {
             (y[(k, j)], y[(k, m + j)]) = (z.re, z.im);
         }
-        schur_left_vector(&t, p, two, lam, scale, &mut buf);
-        for (k, z) in buf.iter().enumerate() {
+        let size = if two { 2 } else { 1 };
+        schur_vector(&flipped, n - p - size, two, lam, scale, &mut buf);
+        for (k, z) in buf.iter().rev().enumerate() {
             (y[(k, 2 * m + j)], y[(k, 3 * m + j)]) = (z.re, z.im);
         }
     }
@@ -279,7 +285,7 @@ fn schur_vector(
         let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
         let r1 = (c(a12), lam - a11);
         let r2 = (lam - a22, c(a21));
-        let (y0, y1) = if r1.0.norm() + r1.1.norm() >= r2.0.norm() + r2.1.norm() {
+        let (y0, y1) = if r1.0.l1_norm() + r1.1.l1_norm() >= r2.0.l1_norm() + r2.1.l1_norm() {
             r1
         } else {
             r2
@@ -320,71 +326,6 @@ fn schur_vector(
             let i = r - 1;
             y[i] = rhs(i) / guard(c(t[(i, i)]) - lam);
             r -= 1;
-        }
-    }
-}
-
-/// Left eigenvector `y` (`y^T T = lam y^T`) of the quasi-triangular Schur
-/// factor for eigenvalue `lam` of the block at `p`: zero above the block,
-/// the block's own left null vector, then forward substitution downward
-/// (the transpose of [`schur_vector`]). Unnormalized.
-fn schur_left_vector(
-    t: &DMatrix<f64>,
-    p: usize,
-    two: bool,
-    lam: Complex<f64>,
-    scale: f64,
-    y: &mut [Complex<f64>],
-) {
-    let n = t.nrows();
-    let c = |x: f64| Complex::new(x, 0.0);
-    let tiny = f64::EPSILON * scale;
-    y.fill(c(0.0));
-    let start = if two {
-        // (T_bb - lam I)^T y_b = 0 from the row with the larger entries
-        let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
-        let r1 = (c(a21), lam - a11);
-        let r2 = (lam - a22, c(a12));
-        let (y0, y1) = if r1.0.norm() + r1.1.norm() >= r2.0.norm() + r2.1.norm() {
-            r1
-        } else {
-            r2
-        };
-        y[p] = y0;
-        y[p + 1] = y1;
-        p + 2
-    } else {
-        y[p] = c(1.0);
-        p + 1
-    };
-    let guard = |d: Complex<f64>| {
-        if d.norm_sqr() < tiny * tiny {
-            Complex::new(tiny, 0.0)
-        } else {
-            d
-        }
-    };
-    let mut r = start;
-    while r < n {
-        // block below: rows (r, r+1) if T[r+1, r] != 0, else row r
-        let two_below = r + 1 < n && t[(r + 1, r)] != 0.0;
-        let rhs =
-            |j: usize| -> Complex<f64> { -(p..r).map(|k| y[k] * t[(k, j)]).sum::<Complex<f64>>() };
-        if two_below {
-            let (i0, i1) = (r, r + 1);
-            let (b0, b1) = (rhs(i0), rhs(i1));
-            // [[T00 - lam, T10], [T01, T11 - lam]] (y0, y1) = (b0, b1)
-            let m00 = c(t[(i0, i0)]) - lam;
-            let m01 = c(t[(i1, i0)]);
-            let m10 = c(t[(i0, i1)]);
-            let m11 = c(t[(i1, i1)]) - lam;
-            let det = guard(m00 * m11 - m01 * m10);
-            y[i0] = (b0 * m11 - m01 * b1) / det;
-            y[i1] = (m00 * b1 - m10 * b0) / det;
-            r += 2;
-        } else {
-            y[r] = rhs(r) / guard(c(t[(r, r)]) - lam);
-            r += 1;
         }
     }
 }
