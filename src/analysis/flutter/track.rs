@@ -109,9 +109,27 @@ fn abs(z: Complex<f64>) -> f64 {
 /// Distance weight of candidate `lam` against prediction `pred` made from
 /// `last` (module docs).
 pub fn distance_weight(lam: Complex<f64>, pred: Complex<f64>, last: Complex<f64>) -> f64 {
-    let r = (4.0 * abs(pred - last)).max(1e-3 * (1.0 + abs(last)));
-    let d = abs(lam - pred) / r;
-    1.0 / (1.0 + d * d)
+    DistanceWeight::new(pred, last).at(lam)
+}
+
+/// The distance weight around one prediction, its radius computed once.
+#[derive(Debug, Clone, Copy)]
+struct DistanceWeight {
+    pred: Complex<f64>,
+    inv_r2: f64,
+}
+
+impl DistanceWeight {
+    fn new(pred: Complex<f64>, last: Complex<f64>) -> Self {
+        let r = (4.0 * abs(pred - last)).max(1e-3 * (1.0 + abs(last)));
+        DistanceWeight {
+            pred,
+            inv_r2: 1.0 / (r * r),
+        }
+    }
+    fn at(&self, lam: Complex<f64>) -> f64 {
+        1.0 / (1.0 + (lam - self.pred).norm_sqr() * self.inv_r2)
+    }
 }
 
 /// Follow every eigenvalue over `grid` (increasing), calling `eig_at` for
@@ -217,21 +235,14 @@ fn step(
         _ => None,
     };
     // score[(b, j)] for branch b (at index perm[b] of head) and candidate j
-    // distance_weight with the radius of each branch computed once
-    let inv_r2: Option<Vec<f64>> = pred.as_ref().map(|p| {
+    let weights: Option<Vec<DistanceWeight>> = pred.as_ref().map(|p| {
         p.iter()
             .zip(&last)
-            .map(|(p, l)| {
-                let r = (4.0 * abs(p - l)).max(1e-3 * (1.0 + abs(*l)));
-                1.0 / (r * r)
-            })
+            .map(|(p, l)| DistanceWeight::new(*p, *l))
             .collect()
     });
     let score = DMatrix::<f64>::from_fn(n, n, |b, j| {
-        let wgt = match (&pred, &inv_r2) {
-            (Some(p), Some(k)) => 1.0 / (1.0 + (e1.values[j] - p[b]).norm_sqr() * k[b]),
-            _ => 1.0,
-        };
+        let wgt = weights.as_ref().map_or(1.0, |w| w[b].at(e1.values[j]));
         c[(head.perm[b], j)] * wgt
     });
     let assign = hungarian_max(&score);
