@@ -259,6 +259,18 @@ impl PoleWeights {
     }
 }
 
+/// The vehicle lifted to stack vector duals with the registry parameters
+/// `block` (at most `N`) seeded as directions `0..`, the rest constant.
+pub(crate) fn seed_block<const N: usize>(
+    v: &Vehicle<f64>,
+    block: &[usize],
+) -> Vehicle<DualSVec64<N>> {
+    v.lift(&mut |k, _, x| match block.iter().position(|&b| b == k) {
+        Some(pos) => DualSVec64::from_re(x).derivative(pos),
+        None => DualSVec64::from_re(x),
+    })
+}
+
 /// Values and derivatives of `outputs` with respect to the parameters
 /// `block` (registry indices, at most `N`), seeded as directions `0..`.
 fn jacobian_block<const N: usize>(
@@ -270,11 +282,7 @@ fn jacobian_block<const N: usize>(
     block: &[usize],
     weights: &mut [Option<PoleWeights>],
 ) -> Result<Vec<DualSVec64<N>>, Error> {
-    let vd: Vehicle<DualSVec64<N>> =
-        v.lift(&mut |k, _, x| match block.iter().position(|&b| b == k) {
-            Some(pos) => DualSVec64::from_re(x).derivative(pos),
-            None => DualSVec64::from_re(x),
-        });
+    let vd = seed_block::<N>(v, block);
     let eig = &modal.eigen;
     // First order: dlambda/dp = sum_kl P_kl dA_kl/dp with P = v w / (w v)
     // (the classical w dA v / (w v), linalg::eig_derivative, for all
@@ -335,13 +343,11 @@ impl<'a, T: Scalar> LazyModel<'a, T> {
         })
     }
     fn full(&mut self) -> Result<&StateSpace<T>, Error> {
-        if self.full.is_none() {
-            self.full = Some(assemble(self.vd, self.kind)?);
-        }
-        // just built or already there
-        self.full
-            .as_ref()
-            .ok_or_else(|| Error::usage("model assembly failed".to_string()))
+        let full = match self.full.take() {
+            Some(f) => f,
+            None => assemble(self.vd, self.kind)?,
+        };
+        Ok(self.full.insert(full))
     }
 }
 

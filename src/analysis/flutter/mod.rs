@@ -31,7 +31,7 @@ use crate::model::{assemble, state_matrix, ModelError, ModelKind};
 use crate::vehicle::{Air, Vehicle};
 use crate::Scalar;
 use nalgebra::{Complex, DMatrix};
-use num_dual::{Dual64, DualSVec64};
+use num_dual::Dual64;
 use serde::Serialize;
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -832,11 +832,7 @@ pub fn point_gradient(
         .filter(|&k| crate::model::enters_state_matrix(paths[k].0))
         .collect();
     for block in seeded.chunks(BLOCK) {
-        let vt: Vehicle<DualSVec64<BLOCK>> =
-            veh.lift(&mut |k, _, x| match block.iter().position(|&b| b == k) {
-                Some(pos) => DualSVec64::from_re(x).derivative(pos),
-                None => DualSVec64::from_re(x),
-            });
+        let vt = crate::analysis::sensitivity::seed_block::<BLOCK>(veh, block);
         let (s, f) = lift_point(&vt, kind, point)?;
         let gs = s.eps.unwrap_generic(nalgebra::Const::<BLOCK>, nalgebra::U1);
         let gf = f.eps.unwrap_generic(nalgebra::Const::<BLOCK>, nalgebra::U1);
