@@ -177,8 +177,7 @@ impl Design {
         for (var, &v) in self.variables.iter_mut().zip(x) {
             var.value = v;
         }
-        self.apply();
-        Ok(())
+        self.apply()
     }
 
     /// Set one parameter by name: a variable, or any other registry
@@ -193,26 +192,45 @@ impl Design {
         match self.slot[k] {
             Some(i) => {
                 self.variables[i].value = value;
-                self.apply();
+                self.apply()
             }
             None => {
                 let path = self.paths[k];
                 self.current =
                     self.current
                         .map_fields(&mut |p, x| if p == path { value } else { *x });
+                self.rederive()
             }
         }
-        Ok(())
     }
 
-    fn apply(&mut self) {
+    fn apply(&mut self) -> Result<(), AnalysisError> {
         let (slot, vars) = (&self.slot, &self.variables);
+        // registry indices count the free parameters only (derived tables
+        // of a geometry aircraft are not in the registry)
+        let mask = self.current.derived_mask();
         let mut k = 0;
-        self.current = self.current.map_fields(&mut |_, x| {
+        self.current = self.current.map_fields(&mut |p, x| {
+            if mask.is_derived(p) {
+                return *x;
+            }
             let v = slot[k].map_or(*x, |i| vars[i].value);
             k += 1;
             v
         });
+        self.rederive()
+    }
+
+    /// AERO HOOK (issue 11): a vehicle whose tables are derived from its
+    /// geometry re-derives them after a parameter change (identity
+    /// otherwise); an invalid geometry (a flap past the tip, ...) is an
+    /// error naming the field.
+    fn rederive(&mut self) -> Result<(), AnalysisError> {
+        if self.current.derives_from_geometry() {
+            self.current = crate::aero::derive(&self.current)
+                .map_err(|e| AnalysisError::InvalidArgument(format!("geometry: {e}")))?;
+        }
+        Ok(())
     }
 
     /// The vehicle at the current design.
@@ -222,11 +240,24 @@ impl Design {
 
     /// The vehicle lifted to `T`: variable `i` through `seed(i, value)`,
     /// every other parameter a constant.
+    ///
+    /// AERO HOOK (issue 11): a geometry-derived vehicle recomputes its
+    /// tables from the lifted geometry ([`crate::aero::derive`]), so
+    /// derivatives with respect to flap layout, planform and mode shapes
+    /// reach the model. It cannot fail here: the f64 vehicle was derived
+    /// from the same geometry values (on load or in `apply`); should it
+    /// fail, the tables stay constant in `T`.
     pub fn lift<T: Scalar>(&self, seed: &mut impl FnMut(usize, f64) -> T) -> Vehicle<T> {
-        self.current.lift(&mut |k, _, x| match self.slot[k] {
+        let vd = self.current.lift(&mut |k, _, x| match self.slot[k] {
             Some(i) => seed(i, x),
             None => T::cst(x),
-        })
+        });
+        if vd.derives_from_geometry() {
+            if let Ok(v) = crate::aero::derive(&vd) {
+                return v;
+            }
+        }
+        vd
     }
 }
 

@@ -1,4 +1,5 @@
 //! Reporting: charts and other human-facing output.
 
+pub mod aero_plot;
 pub mod export;
 pub mod plot;
