@@ -27,12 +27,14 @@ fn problem() -> DesignProblem {
             range: Some("30kt..150kt".into()),
             lower: parse_speed("80kt", units).unwrap(),
             upper: f64::INFINITY,
+            at: None,
         },
         OutputConstraint {
             output: "short_period.zeta".parse::<Output>().unwrap(),
             range: None,
             lower: 0.35,
             upper: f64::INFINITY,
+            at: None,
         },
     ];
     DesignProblem::new(d, ModelKind::Elastic, DesignObjective::DesignChange, cons).unwrap()
@@ -118,6 +120,7 @@ fn bad_constraint_is_a_typed_error() {
         range: None,
         lower: 0.5,
         upper: 0.1,
+        at: None,
     };
     let e = DesignProblem::new(
         d,

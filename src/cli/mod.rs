@@ -13,6 +13,7 @@ mod aero;
 mod analyze;
 mod csv_out;
 mod export;
+mod optimize;
 mod paths;
 mod response;
 mod run;
@@ -192,6 +193,20 @@ pub enum Command {
         /// Print the results document as JSON instead of the report.
         #[arg(long)]
         json: bool,
+    },
+    /// Run a study's [optimize] section: progress, history, charts, final aircraft file.
+    Optimize {
+        /// Study file (TOML) with an [optimize] section.
+        study: PathBuf,
+        /// Output folder (default: `out/<study name>`); holds the checkpoint.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON document (status, objective, variables, constraints, KKT).
+        #[arg(long)]
+        json: bool,
+        /// Continue from the output folder's optimize_checkpoint.json.
+        #[arg(long)]
+        resume: bool,
     },
 }
 
@@ -470,6 +485,12 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             out,
             json,
         } => run::run(&path, out, json),
+        Command::Optimize {
+            study,
+            out,
+            json,
+            resume,
+        } => optimize::run(&study, out, json, resume),
     }
 }
 

@@ -9,7 +9,18 @@
 //! - constraint `g_i = y_i / b_i` with `b_i` the largest finite |bound| of
 //!   output `i` (1 when both bounds are 0 or infinite);
 //! - an output objective is divided by its |initial value| (1 at 0) and
-//!   negated for `maximize`.
+//!   negated for `maximize`;
+//! - a linear constraint `l <= sum_j a_j x_j <= u` between variables is
+//!   divided by its largest finite |bound| like an output constraint.
+//!
+//! Multi-point: a constraint with `at` is evaluated with `flight.speed`
+//! set to that speed (one model per distinct speed; the other outputs at
+//! the aircraft file's speed).
+//!
+//! Second derivatives ([`NlpProblem::lagrangian_hessian`], the SQP's
+//! `hessian = exact`) come from [`evaluate`]'s hyper-dual Hessians when
+//! every output used has one ([`Output::has_hessian`]: not crossings, KS
+//! or zeros).
 
 use super::problem::{Constraint, Derivatives, EvalError, NlpProblem, Values, Variable};
 use crate::analysis::AnalysisError;
@@ -24,6 +35,9 @@ pub enum DesignObjective {
     DesignChange,
     Minimize(Output),
     Maximize(Output),
+    /// No objective (constant 0): constraint satisfaction, or the outputs
+    /// of a least-squares fit ([`crate::optimize::DesignResiduals`]).
+    Feasibility,
 }
 
 /// One output constraint `lower <= output <= upper` (file units; a missing
@@ -35,28 +49,95 @@ pub struct OutputConstraint {
     pub range: Option<String>,
     pub lower: f64,
     pub upper: f64,
+    /// Flight speed (file units) to evaluate at; `None`: the file's speed.
+    pub at: Option<f64>,
+}
+
+/// A linear constraint between design variables, `lower <= sum_j a_j x_j
+/// <= upper` in physical units (e.g. ordered, non-overlapping flaps).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearConstraint {
+    /// (variable name, coefficient); each name must be a design variable.
+    pub terms: Vec<(String, f64)>,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+impl LinearConstraint {
+    fn norm(&self) -> f64 {
+        bound_norm(self.lower, self.upper)
+    }
+    /// Report name: `a x + b y` in the variables' names.
+    pub fn label(&self) -> String {
+        let mut s = String::new();
+        for (k, (name, a)) in self.terms.iter().enumerate() {
+            let sign = match (k, *a < 0.0) {
+                (0, true) => "-".to_string(),
+                (0, false) => String::new(),
+                (_, true) => " - ".to_string(),
+                (_, false) => " + ".to_string(),
+            };
+            let mag = a.abs();
+            let coef = if mag == 1.0 {
+                String::new()
+            } else {
+                format!("{} ", crate::fmt::sig(mag, 6))
+            };
+            s.push_str(&format!("{sign}{coef}{name}"));
+        }
+        s
+    }
+}
+
+/// Largest finite |bound| (1 when both are 0 or infinite): constraint scaling.
+pub fn bound_norm(lower: f64, upper: f64) -> f64 {
+    let b = [lower, upper]
+        .into_iter()
+        .filter(|b| b.is_finite())
+        .map(f64::abs)
+        .fold(0.0, f64::max);
+    if b > 0.0 {
+        b
+    } else {
+        1.0
+    }
 }
 
 impl OutputConstraint {
-    /// The normalizing magnitude `b_i` (see the module docs).
-    pub fn norm(&self) -> f64 {
-        let b = [self.lower, self.upper]
-            .into_iter()
-            .filter(|b| b.is_finite())
-            .map(f64::abs)
-            .fold(0.0, f64::max);
-        if b > 0.0 {
-            b
-        } else {
-            1.0
+    /// `lower <= output <= upper` at the file's flight speed, no range.
+    pub fn new(output: Output, lower: f64, upper: f64) -> Self {
+        OutputConstraint {
+            output,
+            range: None,
+            lower,
+            upper,
+            at: None,
         }
     }
-    /// Report name: the output, with its range when given.
+    /// With a speed range (sweep outputs).
+    pub fn with_range(mut self, range: impl Into<String>) -> Self {
+        self.range = Some(range.into());
+        self
+    }
+    /// Evaluated at flight speed `speed` (file units).
+    pub fn at(mut self, speed: f64) -> Self {
+        self.at = Some(speed);
+        self
+    }
+    /// The normalizing magnitude `b_i` (see the module docs).
+    pub fn norm(&self) -> f64 {
+        bound_norm(self.lower, self.upper)
+    }
+    /// Report name: the output, with its range and speed when given.
     pub fn label(&self) -> String {
-        match &self.range {
-            Some(r) => format!("{} [{r}]", self.output),
-            None => self.output.to_string(),
+        let mut s = self.output.to_string();
+        if let Some(r) = &self.range {
+            s.push_str(&format!(" [{r}]"));
         }
+        if let Some(v) = self.at {
+            s.push_str(&format!(" @ {}", crate::fmt::sig(v, 6)));
+        }
+        s
     }
 }
 
@@ -65,6 +146,8 @@ impl OutputConstraint {
 #[derive(Debug, Clone)]
 struct Group {
     request: Request,
+    /// `flight.speed` of this group (None: the file's).
+    at: Option<f64>,
     targets: Vec<Option<usize>>,
 }
 
@@ -76,6 +159,9 @@ pub struct DesignProblem {
     objective: DesignObjective,
     objective_scale: f64,
     constraints: Vec<OutputConstraint>,
+    linear: Vec<LinearConstraint>,
+    /// Dense coefficients of `linear` over the variables (physical units).
+    linear_rows: Vec<Vec<f64>>,
     groups: Vec<Group>,
 }
 
@@ -87,6 +173,8 @@ pub struct PhysicalPoint {
     pub design_change: f64,
     /// Constraint outputs, file units, in constraint order.
     pub constraints: Vec<f64>,
+    /// Linear constraint values, physical units.
+    pub linear: Vec<f64>,
 }
 
 fn eval_error(e: AnalysisError) -> EvalError {
@@ -124,21 +212,39 @@ impl DesignProblem {
                 )));
             }
         }
-        /// (range, outputs, targets) of one shared evaluation.
-        type Pending = (Option<String>, Vec<Output>, Vec<Option<usize>>);
+        /// (range, speed, outputs, targets) of one shared evaluation.
+        type Pending = (Option<String>, Option<f64>, Vec<Output>, Vec<Option<usize>>);
         let mut groups: Vec<Pending> = Vec::new();
-        let mut put = |range: Option<String>, o: Output, t: Option<usize>| match groups
-            .iter_mut()
-            .find(|g| g.0 == range)
+        let mut put =
+            |range: Option<String>, at: Option<f64>, o: Output, t: Option<usize>| match groups
+                .iter_mut()
+                .find(|g| g.0 == range && g.1 == at)
+            {
+                Some(g) => {
+                    g.2.push(o);
+                    g.3.push(t);
+                }
+                None => groups.push((range, at, vec![o], vec![t])),
+            };
+        if constraints.iter().any(|c| c.at.is_some())
+            && design.variables().iter().any(|v| v.name == "flight.speed")
         {
-            Some(g) => {
-                g.1.push(o);
-                g.2.push(t);
-            }
-            None => groups.push((range, vec![o], vec![t])),
-        };
+            return Err(AnalysisError::InvalidArgument(
+                "`flight.speed` is a design variable: constraints cannot also fix it with `at`"
+                    .into(),
+            ));
+        }
+        if let Some(c) = constraints
+            .iter()
+            .find(|c| c.at.is_some_and(|s| !(s.is_finite() && s > 0.0)))
+        {
+            return Err(AnalysisError::InvalidArgument(format!(
+                "constraint `{}`: `at` must be a positive speed",
+                c.output
+            )));
+        }
         match &objective {
-            DesignObjective::DesignChange => {}
+            DesignObjective::DesignChange | DesignObjective::Feasibility => {}
             DesignObjective::Minimize(o) | DesignObjective::Maximize(o) => {
                 // An objective that needs a sweep shares the first
                 // constraint range, if any.
@@ -150,7 +256,7 @@ impl DesignProblem {
                 } else {
                     None
                 };
-                put(range.filter(|r| !r.is_empty()), o.clone(), None)
+                put(range.filter(|r| !r.is_empty()), None, o.clone(), None)
             }
         }
         for (i, c) in constraints.iter().enumerate() {
@@ -166,15 +272,19 @@ impl DesignProblem {
                     c.output
                 )));
             }
-            put(c.range.clone(), c.output.clone(), Some(i));
+            put(c.range.clone(), c.at, c.output.clone(), Some(i));
         }
         let mut out = Vec::new();
-        for (range, outputs, targets) in groups {
+        for (range, at, outputs, targets) in groups {
             let mut request = Request::new(model, outputs);
             if let Some(r) = &range {
                 request = request.with_range(r, design.vehicle())?;
             }
-            out.push(Group { request, targets });
+            out.push(Group {
+                request,
+                at,
+                targets,
+            });
         }
         let mut p = DesignProblem {
             design,
@@ -182,13 +292,71 @@ impl DesignProblem {
             objective,
             objective_scale: 1.0,
             constraints,
+            linear: Vec::new(),
+            linear_rows: Vec::new(),
             groups: out,
         };
-        if !matches!(p.objective, DesignObjective::DesignChange) {
+        if !matches!(
+            p.objective,
+            DesignObjective::DesignChange | DesignObjective::Feasibility
+        ) {
             let f0 = p.physical(&p.x0.clone())?.objective_output.unwrap_or(1.0);
             p.objective_scale = if f0 != 0.0 { f0.abs() } else { 1.0 };
         }
         Ok(p)
+    }
+
+    /// Add linear constraints between design variables (after the output
+    /// constraints in the problem's constraint order).
+    pub fn with_linear(mut self, linear: Vec<LinearConstraint>) -> Result<Self, AnalysisError> {
+        let names = self.design.names();
+        for l in &linear {
+            let label = l.label();
+            if l.terms.is_empty() {
+                return Err(AnalysisError::InvalidArgument(
+                    "a linear constraint needs at least one term".into(),
+                ));
+            }
+            if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper {
+                return Err(AnalysisError::InvalidArgument(format!(
+                    "linear constraint `{label}`: expected lower <= upper, found {} and {}",
+                    l.lower, l.upper
+                )));
+            }
+            if !l.lower.is_finite() && !l.upper.is_finite() {
+                return Err(AnalysisError::InvalidArgument(format!(
+                    "linear constraint `{label}`: give `lower`, `upper` or both"
+                )));
+            }
+            let mut row = vec![0.0; names.len()];
+            for (name, a) in &l.terms {
+                if !a.is_finite() {
+                    return Err(AnalysisError::InvalidArgument(format!(
+                        "linear constraint `{label}`: coefficient of `{name}` is not finite"
+                    )));
+                }
+                let j = names.iter().position(|n| n == name).ok_or_else(|| {
+                    AnalysisError::UnknownName {
+                        what: "design variable",
+                        name: name.clone(),
+                        expected: format!("one of the design variables: {}", names.join(", ")),
+                    }
+                })?;
+                row[j] += a;
+            }
+            self.linear_rows.push(row);
+        }
+        self.linear = linear;
+        Ok(self)
+    }
+
+    pub fn linear_constraints(&self) -> &[LinearConstraint] {
+        &self.linear
+    }
+
+    /// The value of linear constraint `i` at physical `x`.
+    pub fn linear_value(&self, i: usize, x: &[f64]) -> f64 {
+        self.linear_rows[i].iter().zip(x).map(|(a, x)| a * x).sum()
     }
 
     /// The start design in physical units.
@@ -224,7 +392,32 @@ impl DesignProblem {
         &self.constraints
     }
 
+    /// The objective's normalizing magnitude (|initial output value|; 1 for
+    /// `design_change`): scaled multipliers times this over a constraint's
+    /// [`OutputConstraint::norm`] are in objective units per output unit.
+    pub fn objective_scale(&self) -> f64 {
+        self.objective_scale
+    }
+
+    pub fn objective(&self) -> &DesignObjective {
+        &self.objective
+    }
+
+    /// Constraint outputs (file units) at physical `x`, with their
+    /// gradients with respect to physical `x` when `jac`.
+    #[allow(clippy::type_complexity)]
+    pub fn constraint_outputs(
+        &self,
+        x: &[f64],
+        jac: bool,
+    ) -> Result<Vec<(f64, Vec<f64>)>, AnalysisError> {
+        self.run(x, jac).map(|r| r.1)
+    }
+
     fn design_change(&self, x: &[f64]) -> f64 {
+        if self.objective == DesignObjective::Feasibility {
+            return 0.0;
+        }
         x.iter()
             .zip(&self.x0)
             .map(|(x, x0)| ((x - x0) / x0).powi(2))
@@ -249,7 +442,14 @@ impl DesignProblem {
             } else {
                 g.request.clone()
             };
-            let e = evaluate(&d, &req)?;
+            let e = match g.at {
+                None => evaluate(&d, &req)?,
+                Some(speed) => {
+                    let mut da = d.clone();
+                    da.set("flight.speed", speed)?;
+                    evaluate(&da, &req)?
+                }
+            };
             for (k, t) in g.targets.iter().enumerate() {
                 let r = e.result(k)?;
                 let val = (r.value, r.gradient.clone());
@@ -270,6 +470,9 @@ impl DesignProblem {
             objective_output: obj.map(|o| o.0),
             design_change: self.design_change(x),
             constraints: cons.into_iter().map(|c| c.0).collect(),
+            linear: (0..self.linear.len())
+                .map(|i| self.linear_value(i, x))
+                .collect(),
         })
     }
 
@@ -286,6 +489,7 @@ impl DesignProblem {
         let scales: Vec<f64> = self.design.variables().iter().map(|v| v.scale).collect();
         let n = x.len();
         let (objective, gradient) = match obj {
+            None if self.objective == DesignObjective::Feasibility => (0.0, vec![0.0; n]),
             None => {
                 // d/dz_j ((x_j - x0_j)/x0_j)^2 = 2 (x_j - x0_j)/x0_j^2 * s_j
                 let g = (0..n)
@@ -303,7 +507,7 @@ impl DesignProblem {
                 (k * f, grad)
             }
         };
-        let m = cons.len();
+        let m = cons.len() + self.linear.len();
         let mut jacobian = DMatrix::zeros(m, if jac { n } else { 0 });
         let mut values = Vec::with_capacity(m);
         for (i, (c, (y, g))) in self.constraints.iter().zip(cons).enumerate() {
@@ -312,6 +516,16 @@ impl DesignProblem {
             if jac {
                 for j in 0..n {
                     jacobian[(i, j)] = g.get(j).copied().unwrap_or(0.0) * scales[j] / b;
+                }
+            }
+        }
+        let m0 = self.constraints.len();
+        for (i, l) in self.linear.iter().enumerate() {
+            let b = l.norm();
+            values.push(self.linear_value(i, &x) / b);
+            if jac {
+                for j in 0..n {
+                    jacobian[(m0 + i, j)] = self.linear_rows[i][j] * scales[j] / b;
                 }
             }
         }
@@ -341,11 +555,16 @@ impl NlpProblem for DesignProblem {
                 let b = c.norm();
                 Constraint::new(c.label(), c.lower / b, c.upper / b)
             })
+            .chain(self.linear.iter().map(|l| {
+                let b = l.norm();
+                Constraint::new(l.label(), l.lower / b, l.upper / b)
+            }))
             .collect()
     }
     fn objective_name(&self) -> String {
         match &self.objective {
             DesignObjective::DesignChange => "design_change".into(),
+            DesignObjective::Feasibility => "feasibility".into(),
             DesignObjective::Minimize(o) => format!("minimize {o}"),
             DesignObjective::Maximize(o) => format!("maximize {o}"),
         }
@@ -355,5 +574,79 @@ impl NlpProblem for DesignProblem {
     }
     fn derivatives(&self, z: &[f64]) -> Result<Derivatives, EvalError> {
         self.scaled(z, true)
+    }
+    fn lagrangian_hessian(
+        &self,
+        z: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+    ) -> Result<Option<DMatrix<f64>>, EvalError> {
+        self.scaled_hessian(z, sigma, lambda)
+    }
+}
+
+impl DesignProblem {
+    /// Whether every output has second derivatives (`hessian = exact`).
+    pub fn has_hessian(&self) -> bool {
+        self.groups
+            .iter()
+            .all(|g| g.request.outputs.iter().all(Output::has_hessian))
+    }
+
+    /// `sigma f + sum_i lambda_i c_i` differentiated twice in the scaled
+    /// variables: `d2/dz_j dz_k = s_j s_k d2/dx_j dx_k`. Linear constraints
+    /// contribute nothing.
+    fn scaled_hessian(
+        &self,
+        z: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+    ) -> Result<Option<DMatrix<f64>>, EvalError> {
+        if !self.has_hessian() {
+            return Ok(None);
+        }
+        let x = self.to_physical(z);
+        let scales: Vec<f64> = self.design.variables().iter().map(|v| v.scale).collect();
+        let n = x.len();
+        let mut d = self.design.clone();
+        d.set_values(&x).map_err(eval_error)?;
+        // physical Hessian of the Lagrangian
+        let mut h = DMatrix::<f64>::zeros(n, n);
+        if matches!(self.objective, DesignObjective::DesignChange) {
+            for j in 0..n {
+                h[(j, j)] += sigma * 2.0 / self.x0[j].powi(2);
+            }
+        }
+        for g in &self.groups {
+            let req = g.request.clone().hessian();
+            let e = match g.at {
+                None => evaluate(&d, &req),
+                Some(speed) => {
+                    let mut da = d.clone();
+                    da.set("flight.speed", speed).map_err(eval_error)?;
+                    evaluate(&da, &req)
+                }
+            }
+            .map_err(eval_error)?;
+            for (k, t) in g.targets.iter().enumerate() {
+                let r = e.result(k).map_err(eval_error)?;
+                let Some(hk) = &r.hessian else {
+                    return Err(EvalError::DerivativeUnavailable {
+                        reason: format!("output `{}` has no second derivatives here", e.outputs[k]),
+                    });
+                };
+                let w = match t {
+                    None => sigma * self.sign() / self.objective_scale,
+                    Some(i) => lambda.get(*i).copied().unwrap_or(0.0) / self.constraints[*i].norm(),
+                };
+                h += hk * w;
+            }
+        }
+        for j in 0..n {
+            for k in 0..n {
+                h[(j, k)] *= scales[j] * scales[k];
+            }
+        }
+        Ok(Some(h))
     }
 }

@@ -30,6 +30,7 @@
 pub mod check;
 pub mod checkpoint;
 pub mod design_problem;
+pub mod design_residuals;
 mod driver;
 pub mod kkt;
 pub mod least_squares;
@@ -42,7 +43,10 @@ pub mod unconstrained;
 
 pub use check::{check_derivatives_fd, DerivativeCheck, FunctionCheck};
 pub use checkpoint::JsonCheckpoint;
-pub use design_problem::{DesignObjective, DesignProblem, OutputConstraint, PhysicalPoint};
+pub use design_problem::{
+    DesignObjective, DesignProblem, LinearConstraint, OutputConstraint, PhysicalPoint,
+};
+pub use design_residuals::DesignResiduals;
 pub use driver::{minimize_sqp, sqp_solution, CheckpointOptions, SqpObserver, SqpOptions};
 pub use kkt::KktResidual;
 pub use least_squares::{

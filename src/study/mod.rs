@@ -4,6 +4,7 @@
 
 pub mod analyze;
 pub mod flutter;
+pub mod optimize;
 pub mod output;
 pub mod residues;
 pub mod response;
@@ -44,6 +45,7 @@ pub struct Study {
     pub flutter: Option<flutter::FlutterSpec>,
     pub sensitivity: Option<sensitivity::SensitivitySpec>,
     pub residues: Option<residues::ResiduesSpec>,
+    pub optimize: Option<optimize::OptimizeSpec>,
     #[serde(default)]
     pub transfer: Vec<transfer::TransferSpec>,
     #[serde(default)]
@@ -151,6 +153,7 @@ const STUDY: Section = Section {
         "flutter",
         "sensitivity",
         "residues",
+        "optimize",
         "transfer",
         "response",
         "results",
@@ -161,6 +164,7 @@ const STUDY: Section = Section {
         ("flutter", &flutter::FLUTTER_KEYS),
         ("sensitivity", &sensitivity::SENSITIVITY_KEYS),
         ("residues", &residues::RESIDUES_KEYS),
+        ("optimize", &optimize::spec::OPTIMIZE_KEYS),
         ("transfer", &transfer::TRANSFER_KEYS),
         ("response", &response::RESPONSE_KEYS),
     ],
@@ -357,6 +361,8 @@ pub struct StudyResults {
     pub transfer: Vec<transfer::TransferDoc>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub response: Vec<response::ResponseSectionDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimize: Option<optimize::OptimizeDoc>,
     /// The study's `[results]` options (applied by [`StudyResults::for_json`]).
     #[serde(skip)]
     pub options: ResultsOptions,
@@ -427,6 +433,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         residues: None,
         transfer: vec![],
         response: vec![],
+        optimize: None,
         options: s.study.results,
     };
     let file = crate::fmt::printable(&s.path.display().to_string(), 200);
@@ -491,6 +498,12 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         let (doc, text) = spec.run(v).map_err(|e| e.context(at("[sensitivity]")))?;
         md.push_str(&text);
         results.sensitivity = Some(doc);
+    }
+    if let Some(spec) = &s.study.optimize {
+        let (doc, text) = optimize::run(spec, &file, v, Default::default())
+            .map_err(|e| e.context(at("[optimize]")))?;
+        md.push_str(&text);
+        results.optimize = Some(doc);
     }
     crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
     Ok((results, md))

@@ -144,6 +144,12 @@ fn write_all(
         }
         r.write_plots(dir)?;
     }
+    if let Some(o) = &results.optimize {
+        if next() {
+            return Ok(false);
+        }
+        o.write_files(dir)?;
+    }
     if let Some(r) = &results.residues {
         if next() {
             return Ok(false);
@@ -203,6 +209,26 @@ pub fn write_outputs_stopping(
         std::fs::remove_dir_all(&old).map_err(|e| werr(&old, e))?;
     } else {
         std::fs::rename(&tmp, dir).map_err(|e| werr(dir, e))?;
+    }
+    Ok(())
+}
+
+/// Make `dir` ready to receive files while a run is going on (the
+/// optimizer's checkpoint): created with the [`MARKER`] when missing, left
+/// as it is when flexdyn wrote it; refused otherwise. The final
+/// [`write_outputs`] replaces it as usual.
+pub fn prepare_live_dir(dir: &Path) -> Result<(), Error> {
+    let (parent, name) = split(dir)?;
+    if !parent.is_dir() {
+        return Err(werr(&parent, "the folder does not exist"));
+    }
+    recover(&parent, &name, dir)?;
+    replaceable(dir)?;
+    std::fs::create_dir_all(dir).map_err(|e| werr(dir, e))?;
+    let mp = dir.join(MARKER);
+    if !mp.is_file() {
+        std::fs::write(&mp, format!("flexdyn {}\n", env!("CARGO_PKG_VERSION")))
+            .map_err(|e| werr(&mp, e))?;
     }
     Ok(())
 }

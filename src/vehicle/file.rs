@@ -11,7 +11,9 @@
 use super::atmosphere::{H_MAX, H_MIN};
 use super::file_geometry::{FileGeometry, FileShape};
 use super::geometry::DerivativeSource;
-pub(crate) use super::parse::{check_keys, deserialize_tree, parse_tree, read_text, Section};
+pub(crate) use super::parse::{
+    check_keys, deserialize_tree, nearest, parse_tree, read_text, Section,
+};
 use super::units::{RateConvention, Units};
 use super::{Air, Control, Flight, MassProps, MassSpec, Mode, Reference, Rigid, Vehicle};
 use crate::fmt::sig;

@@ -44,6 +44,10 @@ const ARRAY_TABLES: &[&str] = &[
     "paper_derivatives",
     "transfer",
     "response",
+    "variables",
+    "constraints",
+    "linear",
+    "residuals",
 ];
 
 fn json_kind(v: &serde_json::Value) -> &'static str {

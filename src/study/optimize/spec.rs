@@ -1,0 +1,589 @@
+//! The `[optimize]` section of a study file (issue 13's contract schema,
+//! plus `hessian`, `[[optimize.linear]]` and `[[optimize.residuals]]`) and
+//! its checks: every error names the file, the field, what was expected
+//! and, for names, the nearest valid one.
+
+use crate::evaluate::{parse_speed, Design, Output};
+use crate::model::ModelKind;
+use crate::optimize::{
+    DesignObjective, DesignProblem, HessianMode, LinearConstraint, OutputConstraint,
+};
+use crate::vehicle::file::Section;
+use crate::vehicle::{InputError, Vehicle};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A number in file units, or text with a unit suffix (`"80kt"`).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Quantity {
+    Number(f64),
+    Text(String),
+}
+
+/// `[optimize]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizeSpec {
+    /// `rigid`, `elastic` (default) or `sea`: the model the outputs refer to.
+    #[serde(default = "elastic")]
+    pub model: String,
+    /// `sqp` (default), `lbfgs` or `gauss-newton`.
+    #[serde(default = "sqp")]
+    pub method: String,
+    pub max_iterations: Option<u64>,
+    pub tolerance: Option<f64>,
+    /// `bfgs` (default) or `exact` (SQP only).
+    pub hessian: Option<String>,
+    #[serde(default)]
+    pub variables: Vec<VariableSpec>,
+    pub objective: Option<ObjectiveSpec>,
+    #[serde(default)]
+    pub constraints: Vec<ConstraintSpec>,
+    #[serde(default)]
+    pub linear: Vec<LinearSpec>,
+    #[serde(default)]
+    pub residuals: Vec<ResidualSpec>,
+}
+
+fn elastic() -> String {
+    "elastic".into()
+}
+fn sqp() -> String {
+    "sqp".into()
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariableSpec {
+    pub param: String,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    pub scale: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    pub minimize: Option<String>,
+    pub maximize: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintSpec {
+    pub output: String,
+    pub range: Option<String>,
+    pub lower: Option<Quantity>,
+    pub upper: Option<Quantity>,
+    pub at: Option<Quantity>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearSpec {
+    pub terms: BTreeMap<String, f64>,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualSpec {
+    pub output: String,
+    pub target: Quantity,
+    /// Standard deviation of the target (output units); default `|target|`.
+    pub sigma: Option<f64>,
+    pub range: Option<String>,
+    pub at: Option<Quantity>,
+    /// Free text (e.g. `Table 11`), copied to the report.
+    pub source: Option<String>,
+}
+
+const VARIABLE_KEYS: Section = Section {
+    keys: &["param", "lower", "upper", "scale"],
+    children: &[],
+};
+const OBJECTIVE_KEYS: Section = Section {
+    keys: &["minimize", "maximize"],
+    children: &[],
+};
+const CONSTRAINT_KEYS: Section = Section {
+    keys: &["output", "range", "lower", "upper", "at"],
+    children: &[],
+};
+const LINEAR_KEYS: Section = Section {
+    keys: &["terms", "lower", "upper"],
+    children: &[],
+};
+const RESIDUAL_KEYS: Section = Section {
+    keys: &["output", "target", "sigma", "range", "at", "source"],
+    children: &[],
+};
+/// Key schema of `[optimize]` (the study file's unknown-key check).
+pub(crate) const OPTIMIZE_KEYS: Section = Section {
+    keys: &[
+        "model",
+        "method",
+        "max_iterations",
+        "tolerance",
+        "hessian",
+        "variables",
+        "objective",
+        "constraints",
+        "linear",
+        "residuals",
+    ],
+    children: &[
+        ("variables", &VARIABLE_KEYS),
+        ("objective", &OBJECTIVE_KEYS),
+        ("constraints", &CONSTRAINT_KEYS),
+        ("linear", &LINEAR_KEYS),
+        ("residuals", &RESIDUAL_KEYS),
+    ],
+};
+
+/// The method of an `[optimize]` section.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Sqp,
+    Lbfgs,
+    GaussNewton,
+}
+
+impl Method {
+    pub const NAMES: [&'static str; 3] = ["sqp", "lbfgs", "gauss-newton"];
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Sqp => "sqp",
+            Method::Lbfgs => "lbfgs",
+            Method::GaussNewton => "gauss-newton",
+        }
+    }
+}
+
+/// One least-squares residual `(output - target) / sigma`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Residual {
+    pub constraint: OutputConstraint,
+    pub target: f64,
+    pub sigma: f64,
+    pub source: Option<String>,
+}
+
+/// A checked section, ready to run.
+#[derive(Debug, Clone)]
+pub struct Built {
+    pub method: Method,
+    pub model: ModelKind,
+    pub max_iterations: u64,
+    pub tolerance: Option<f64>,
+    pub hessian: HessianMode,
+    /// The problem: for `gauss-newton` its constraints are the residual
+    /// outputs (targets as both bounds) and its objective is unused.
+    pub problem: DesignProblem,
+    pub residuals: Vec<Residual>,
+}
+
+/// An `InputError::Field` of `optimize.<path>`.
+fn field(file: &str, path: impl Into<String>, message: impl Into<String>) -> crate::Error {
+    InputError::Field {
+        file: file.to_string(),
+        path: match path.into() {
+            p if p.is_empty() => "optimize".to_string(),
+            p => format!("optimize.{p}"),
+        },
+        message: message.into(),
+    }
+    .into()
+}
+
+fn nearest_hint(name: &str, valid: &[&str]) -> String {
+    match crate::vehicle::file::nearest(name, valid) {
+        Some(n) => format!(" (did you mean `{n}`?)"),
+        None => format!("; expected one of: {}", valid.join(", ")),
+    }
+}
+
+/// A bound or speed: a number in file units, or text with a speed unit.
+fn quantity(v: &Vehicle<f64>, q: &Quantity) -> Result<f64, String> {
+    let x = match q {
+        Quantity::Number(x) => *x,
+        Quantity::Text(t) => parse_speed(t, v.units).map_err(|e| {
+            format!(
+                "{e}; a number is in file units, text takes a speed unit (`80kt`, `120fps`, `30m/s`)"
+            )
+        })?,
+    };
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("expected a finite number, found {x}"))
+    }
+}
+
+fn output(file: &str, path: String, text: &str) -> Result<Output, crate::Error> {
+    text.parse::<Output>().map_err(|e| {
+        field(
+            file,
+            path,
+            format!(
+                "`{}`: {e} (output syntax: README, \"Outputs of the evaluation path\")",
+                crate::fmt::printable(text, 80)
+            ),
+        )
+    })
+}
+
+fn speed_at(
+    file: &str,
+    v: &Vehicle<f64>,
+    path: String,
+    at: &Option<Quantity>,
+) -> Result<Option<f64>, crate::Error> {
+    at.as_ref()
+        .map(|q| {
+            let s = quantity(v, q).map_err(|m| field(file, path.clone(), m))?;
+            crate::vehicle::plausible::check_speed(v, s)
+                .map_err(|m| field(file, path.clone(), m))?;
+            Ok(s)
+        })
+        .transpose()
+}
+
+impl OptimizeSpec {
+    /// Check the section against `v` and build the problem. `file` names
+    /// the study file in errors.
+    pub fn build(&self, file: &str, v: &Vehicle<f64>) -> Result<Built, crate::Error> {
+        let model = ModelKind::parse(&self.model).ok_or_else(|| {
+            field(
+                file,
+                "model",
+                format!(
+                    "unknown model `{}`{}",
+                    crate::fmt::printable(&self.model, 40),
+                    nearest_hint(&self.model, &["rigid", "elastic", "sea"])
+                ),
+            )
+        })?;
+        let method = match self.method.as_str() {
+            "sqp" => Method::Sqp,
+            "lbfgs" => Method::Lbfgs,
+            "gauss-newton" => Method::GaussNewton,
+            other => {
+                return Err(field(
+                    file,
+                    "method",
+                    format!(
+                        "unknown method `{}`{}",
+                        crate::fmt::printable(other, 40),
+                        nearest_hint(other, &Method::NAMES)
+                    ),
+                ))
+            }
+        };
+        let hessian = match self.hessian.as_deref() {
+            None | Some("bfgs") => HessianMode::Bfgs,
+            Some("exact") => HessianMode::Exact,
+            Some(other) => {
+                return Err(field(
+                    file,
+                    "hessian",
+                    format!(
+                        "unknown Hessian `{}`{}",
+                        crate::fmt::printable(other, 40),
+                        nearest_hint(other, &["bfgs", "exact"])
+                    ),
+                ))
+            }
+        };
+        if self.hessian.is_some() && method != Method::Sqp {
+            return Err(field(
+                file,
+                "hessian",
+                "only the `sqp` method takes a Hessian option",
+            ));
+        }
+        if self.max_iterations == Some(0) {
+            return Err(field(file, "max_iterations", "expected at least 1"));
+        }
+        if let Some(t) = self.tolerance {
+            if !(t > 0.0 && t < 1.0) {
+                return Err(field(
+                    file,
+                    "tolerance",
+                    format!("expected a number in (0, 1), found {t}"),
+                ));
+            }
+        }
+        if self.variables.is_empty() {
+            return Err(field(
+                file,
+                "variables",
+                "give at least one [[optimize.variables]] with `param` (a registry name: `flexdyn params FILE`)",
+            ));
+        }
+        let mut design = Design::new(v.clone());
+        for (k, var) in self.variables.iter().enumerate() {
+            let lower = var.lower.unwrap_or(f64::NEG_INFINITY);
+            let upper = var.upper.unwrap_or(f64::INFINITY);
+            if method == Method::GaussNewton && (var.lower.is_some() || var.upper.is_some()) {
+                return Err(field(
+                    file,
+                    format!("variables[{k}]"),
+                    "`gauss-newton` is unconstrained: remove `lower` and `upper` (or use `sqp`)",
+                ));
+            }
+            design
+                .add(&var.param, lower, upper, var.scale)
+                .map_err(|e| field(file, format!("variables[{k}].param"), e.to_string()))?;
+            let value = design.variables()[k].value;
+            if value < lower || value > upper {
+                return Err(field(
+                    file,
+                    format!("variables[{k}]"),
+                    format!(
+                        "the aircraft file's value {} of `{}` is outside [{lower}, {upper}]",
+                        crate::fmt::sig(value, 6),
+                        var.param
+                    ),
+                ));
+            }
+        }
+        let objective = match (method, &self.objective) {
+            (Method::GaussNewton, Some(_)) => return Err(field(
+                file,
+                "objective",
+                "`gauss-newton` minimizes the [[optimize.residuals]]: remove [optimize.objective]",
+            )),
+            (Method::GaussNewton, None) => DesignObjective::Feasibility,
+            (_, None) => {
+                return Err(field(
+                    file,
+                    "objective",
+                    "missing: give [optimize.objective] with `minimize` or `maximize`",
+                ))
+            }
+            (_, Some(o)) => match (&o.minimize, &o.maximize) {
+                (Some(_), Some(_)) | (None, None) => {
+                    return Err(field(
+                        file,
+                        "objective",
+                        "give exactly one of `minimize` and `maximize`",
+                    ))
+                }
+                (Some(m), None) if m == "design_change" => DesignObjective::DesignChange,
+                (Some(m), None) => {
+                    DesignObjective::Minimize(output(file, "objective.minimize".into(), m)?)
+                }
+                (None, Some(m)) if m == "design_change" => {
+                    return Err(field(
+                        file,
+                        "objective.maximize",
+                        "`design_change` can only be minimized",
+                    ))
+                }
+                (None, Some(m)) => {
+                    DesignObjective::Maximize(output(file, "objective.maximize".into(), m)?)
+                }
+            },
+        };
+        let mut constraints = Vec::new();
+        if method == Method::GaussNewton && !self.constraints.is_empty() {
+            return Err(field(
+                file,
+                "constraints",
+                "`gauss-newton` is unconstrained: use `sqp` for constraints",
+            ));
+        }
+        if method != Method::Sqp && !self.linear.is_empty() {
+            return Err(field(
+                file,
+                "linear",
+                "linear constraints need the `sqp` method",
+            ));
+        }
+        if method == Method::Lbfgs && !self.constraints.is_empty() {
+            return Err(field(
+                file,
+                "constraints",
+                "`lbfgs` is unconstrained: use `sqp` for constraints",
+            ));
+        }
+        for (k, c) in self.constraints.iter().enumerate() {
+            let p = |s: &str| format!("constraints[{k}].{s}");
+            let o = output(file, p("output"), &c.output)?;
+            let bound = |q: &Option<Quantity>, name: &str, inf: f64| {
+                q.as_ref()
+                    .map(|q| quantity(v, q).map_err(|m| field(file, p(name), m)))
+                    .transpose()
+                    .map(|b| b.unwrap_or(inf))
+            };
+            let lower = bound(&c.lower, "lower", f64::NEG_INFINITY)?;
+            let upper = bound(&c.upper, "upper", f64::INFINITY)?;
+            if c.lower.is_none() && c.upper.is_none() {
+                return Err(field(
+                    file,
+                    format!("constraints[{k}]"),
+                    "give `lower`, `upper` or both",
+                ));
+            }
+            if lower > upper {
+                return Err(field(
+                    file,
+                    format!("constraints[{k}]"),
+                    format!("expected lower <= upper, found {lower} and {upper}"),
+                ));
+            }
+            let at = speed_at(file, v, p("at"), &c.at)?;
+            check_range(file, v, &o, &c.range, p("range"))?;
+            constraints.push(OutputConstraint {
+                output: o,
+                range: c.range.clone(),
+                lower,
+                upper,
+                at,
+            });
+        }
+        let mut residuals = Vec::new();
+        if method == Method::GaussNewton {
+            if self.residuals.is_empty() {
+                return Err(field(
+                    file,
+                    "residuals",
+                    "`gauss-newton` needs [[optimize.residuals]] (output, target, sigma)",
+                ));
+            }
+            for (k, r) in self.residuals.iter().enumerate() {
+                let p = |s: &str| format!("residuals[{k}].{s}");
+                let o = output(file, p("output"), &r.output)?;
+                let target = quantity(v, &r.target).map_err(|m| field(file, p("target"), m))?;
+                let sigma = r.sigma.unwrap_or(target.abs());
+                if !(sigma.is_finite() && sigma > 0.0) {
+                    return Err(field(
+                        file,
+                        p("sigma"),
+                        format!(
+                            "expected a positive standard deviation, found {sigma} (the default is |target|, so give `sigma` when the target is 0)"
+                        ),
+                    ));
+                }
+                let at = speed_at(file, v, p("at"), &r.at)?;
+                check_range(file, v, &o, &r.range, p("range"))?;
+                let constraint = OutputConstraint {
+                    output: o,
+                    range: r.range.clone(),
+                    lower: target,
+                    upper: target,
+                    at,
+                };
+                residuals.push(Residual {
+                    constraint,
+                    target,
+                    sigma,
+                    source: r.source.clone(),
+                });
+            }
+            if residuals.len() < self.variables.len() {
+                return Err(field(
+                    file,
+                    "residuals",
+                    format!(
+                        "{} residuals cannot determine {} parameters",
+                        residuals.len(),
+                        self.variables.len()
+                    ),
+                ));
+            }
+            constraints = residuals.iter().map(|r| r.constraint.clone()).collect();
+        } else if !self.residuals.is_empty() {
+            return Err(field(
+                file,
+                "residuals",
+                "residuals are fitted by `method = \"gauss-newton\"`",
+            ));
+        }
+        let names: Vec<String> = self.variables.iter().map(|x| x.param.clone()).collect();
+        let mut linear = Vec::new();
+        for (k, l) in self.linear.iter().enumerate() {
+            for name in l.terms.keys() {
+                if !names.contains(name) {
+                    let valid: Vec<&str> = names.iter().map(String::as_str).collect();
+                    return Err(field(
+                        file,
+                        format!("linear[{k}].terms"),
+                        format!(
+                            "`{}` is not a design variable{}",
+                            crate::fmt::printable(name, 80),
+                            nearest_hint(name, &valid)
+                        ),
+                    ));
+                }
+            }
+            if l.lower.is_none() && l.upper.is_none() {
+                return Err(field(
+                    file,
+                    format!("linear[{k}]"),
+                    "give `lower`, `upper` or both",
+                ));
+            }
+            linear.push(LinearConstraint {
+                terms: l.terms.iter().map(|(n, a)| (n.clone(), *a)).collect(),
+                lower: l.lower.unwrap_or(f64::NEG_INFINITY),
+                upper: l.upper.unwrap_or(f64::INFINITY),
+            });
+        }
+        let problem = DesignProblem::new(design, model, objective, constraints)
+            .and_then(|p| p.with_linear(linear))
+            .map_err(|e| field(file, "", e.to_string()))?;
+        if hessian == HessianMode::Exact && !problem.has_hessian() {
+            return Err(field(
+                file,
+                "hessian",
+                "`exact` needs second derivatives of every output; flutter/divergence crossings, \
+                 ks_damping and zeros have none: use `bfgs`",
+            ));
+        }
+        // Evaluate once at the start, so that an output that does not exist
+        // for this aircraft (a mode name, a crossing out of range) is a
+        // field error now, not a failed first iteration.
+        problem
+            .physical(problem.x0())
+            .map_err(|e| field(file, "", format!("at the start design: {e}")))?;
+        Ok(Built {
+            method,
+            model,
+            max_iterations: self.max_iterations.unwrap_or(100),
+            tolerance: self.tolerance,
+            hessian,
+            problem,
+            residuals,
+        })
+    }
+}
+
+/// Sweep outputs need a range; others must not have one.
+fn check_range(
+    file: &str,
+    v: &Vehicle<f64>,
+    o: &Output,
+    range: &Option<String>,
+    path: String,
+) -> Result<(), crate::Error> {
+    match (o.needs_range(), range) {
+        (true, None) => Err(field(
+            file,
+            path,
+            format!("`{o}` is a sweep output: give `range = \"30kt..150kt\"`"),
+        )),
+        (false, Some(_)) => Err(field(
+            file,
+            path,
+            format!("`{o}` is not a sweep output: remove `range`"),
+        )),
+        (true, Some(r)) => crate::evaluate::SpeedRange::parse(r, v.units)
+            .map(|_| ())
+            .map_err(|e| field(file, path, e.to_string())),
+        (false, None) => Ok(()),
+    }
+}
