@@ -57,6 +57,8 @@ fn sqp() -> String {
 #[serde(deny_unknown_fields)]
 pub struct VariableSpec {
     pub param: String,
+    /// Start value (default: the aircraft file's value).
+    pub start: Option<f64>,
     pub lower: Option<f64>,
     pub upper: Option<f64>,
     pub scale: Option<f64>,
@@ -101,7 +103,7 @@ pub struct ResidualSpec {
 }
 
 const VARIABLE_KEYS: Section = Section {
-    keys: &["param", "lower", "upper", "scale"],
+    keys: &["param", "start", "lower", "upper", "scale"],
     children: &[],
 };
 const OBJECTIVE_KEYS: Section = Section {
@@ -334,6 +336,11 @@ impl OptimizeSpec {
                     "`gauss-newton` is unconstrained: remove `lower` and `upper` (or use `sqp`)",
                 ));
             }
+            if let Some(x) = var.start {
+                design
+                    .set(&var.param, x)
+                    .map_err(|e| field(file, format!("variables[{k}].start"), e.to_string()))?;
+            }
             design
                 .add(&var.param, lower, upper, var.scale)
                 .map_err(|e| field(file, format!("variables[{k}].param"), e.to_string()))?;
@@ -343,7 +350,7 @@ impl OptimizeSpec {
                     file,
                     format!("variables[{k}]"),
                     format!(
-                        "the aircraft file's value {} of `{}` is outside [{lower}, {upper}]",
+                        "the start value {} of `{}` is outside [{lower}, {upper}]",
                         crate::fmt::sig(value, 6),
                         var.param
                     ),
