@@ -300,7 +300,7 @@ def summary(study: Study, result: Result) -> Dict[str, Any]:
 
 def _text(s: Dict[str, Any]) -> str:
     lines = [
-        f"{s['samples']} samples of {s['aircraft']} ({s['model']} model, range {s['range']}), seed {s['seed']}",
+        f"{s['samples']} samples of {os.path.relpath(s['aircraft'])} ({s['model']} model, range {s['range']}), seed {s['seed']}",
         f"{s['wall_s']:.2f} s on {s['workers']} worker(s): {s['throughput_per_s']:.0f} evaluations/s",
         "",
         f"{'output':<22} {'count':>7} {'mean':>12} {'std':>12} {'p05':>12} {'p50':>12} {'p95':>12}  failures",
