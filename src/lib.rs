@@ -17,11 +17,15 @@
 //! # Ok::<(), flexdyn::Error>(())
 //! ```
 pub mod analysis;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod error;
 pub mod evaluate;
+pub mod finite;
+pub mod fmt;
 pub mod linalg;
 pub mod model;
+pub mod optimize;
 #[cfg(feature = "python")]
 pub mod python;
 pub mod report;

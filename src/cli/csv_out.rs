@@ -7,11 +7,9 @@ use crate::vehicle::Vehicle;
 use crate::Error;
 use std::path::Path;
 
+/// Write a `--csv` file (output-path rules of `cli::paths`).
 pub fn write(path: &Path, text: &str) -> Result<(), Error> {
-    std::fs::write(path, text).map_err(|e| Error::Write {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    super::paths::write_file("--csv", path, text)
 }
 
 /// `name,value,unit`: the fields of `params --json`.

@@ -24,6 +24,9 @@ pub fn run(
     format: Format,
     out: Option<&Path>,
 ) -> Result<(), Error> {
+    if let Some(p) = out {
+        super::paths::file_output("--out", p)?;
+    }
     let v = vehicle::load(file)?;
     let kind = parse_kind(model)?;
     let v = match speed.map(|s| parse_speed(s, &v)).transpose()? {
@@ -32,6 +35,7 @@ pub fn run(
     };
     let m = crate::model::assemble(&v, kind)?;
     let doc = ExportDoc::new(&v, &m);
+    crate::finite::check("export", &doc, Some(&v))?;
     let bytes = match format {
         Format::Json => doc.to_json().into_bytes(),
         Format::Csv => doc.to_csv().into_bytes(),
