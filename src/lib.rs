@@ -32,6 +32,8 @@ pub mod report;
 pub mod scalar;
 pub mod serve;
 pub mod study;
+#[doc(hidden)]
+pub mod testing;
 #[cfg(test)]
 mod testutil;
 pub mod vehicle;
