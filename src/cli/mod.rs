@@ -18,6 +18,7 @@ mod paths;
 mod response;
 mod run;
 mod sensitivity;
+mod serve;
 mod tf;
 
 #[cfg(test)]
@@ -169,6 +170,8 @@ pub enum Command {
     },
     /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
     Response(Box<ResponseArgs>),
+    /// JSON-lines evaluation server on stdin/stdout: values and exact Jacobians for external optimizers.
+    Serve(serve::ServeArgs),
     /// Derivatives from the geometry (vortex lattice / strip theory), beside the file's tables.
     Aero {
         /// Aircraft file with a [geometry] section.
@@ -371,6 +374,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             }
         }
         Command::Sensitivity(args) => sensitivity::run(&args),
+        Command::Serve(args) => serve::run(&args),
         Command::Flutter {
             file,
             from,
