@@ -1,6 +1,9 @@
 //! Time of SQP solves (and so per SQP iteration) on HS 71 and on a
 //! 20-variable chained Rosenbrock with 19 nonlinear constraints.
 //! `cargo bench --bench optimize`; the iteration counts are printed first.
+//! Also the two shipped optimization studies end to end (load, derivative
+//! check, solve, final flutter sweep and report; no file writes), and per
+//! iteration = time / iterations.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexdyn::optimize::test_problems::{Kind, TestProblem};
@@ -52,5 +55,33 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn studies(c: &mut Criterion) {
+    use flexdyn::study::optimize::{optimize_study, RunOptions};
+    let mut g = c.benchmark_group("study");
+    g.sample_size(10);
+    for (name, file) in [
+        (
+            "maewing2_flutter_margin",
+            "studies/maewing2_flutter_margin.toml",
+        ),
+        ("maewing2_calibration", "studies/maewing2_calibration.toml"),
+    ] {
+        let s = flexdyn::study::load(file).expect("shipped study");
+        let (r, _) = optimize_study(&s, RunOptions::default()).expect("solves");
+        let d = r.optimize.expect("an [optimize] section");
+        eprintln!(
+            "{name}: {} ({}), {} iterations, {} value + {} derivative evaluations",
+            d.status, d.method, d.iterations, d.evaluations.values, d.evaluations.derivatives
+        );
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let s = flexdyn::study::load(black_box(file)).expect("shipped study");
+                optimize_study(&s, RunOptions::default()).expect("solves")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, studies);
 criterion_main!(benches);
