@@ -160,11 +160,11 @@ fn calibration_study_is_a_least_squares_minimum() {
     // correlation matrix with unit diagonal, symmetric, |r| <= 1.
     let se = fit.statistics.standard_errors.as_ref().unwrap();
     let c = fit.statistics.correlation.as_ref().unwrap();
-    for j in 0..3 {
+    for (j, row) in c.iter().enumerate() {
         assert!(se[j] > 0.0 && se[j].is_finite());
-        assert!((c[j][j] - 1.0).abs() < 1e-12);
-        for k in 0..3 {
-            assert!((c[j][k] - c[k][j]).abs() < 1e-12 && c[j][k].abs() <= 1.0 + 1e-12);
+        assert!((row[j] - 1.0).abs() < 1e-12);
+        for (k, r) in row.iter().enumerate() {
+            assert!((r - c[k][j]).abs() < 1e-12 && r.abs() <= 1.0 + 1e-12);
         }
     }
 }
