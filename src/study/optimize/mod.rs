@@ -4,6 +4,7 @@
 //! final aircraft file.
 
 pub mod files;
+mod report;
 pub mod run;
 pub mod spec;
 
