@@ -4,6 +4,7 @@ pub mod error;
 pub mod flutter;
 pub mod modes;
 pub mod quantity;
+pub mod repeated;
 pub mod residues;
 pub mod response;
 pub mod transfer;

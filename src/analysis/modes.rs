@@ -15,6 +15,11 @@
 //! first group that still has room. A group that receives two real poles
 //! names them `<group>_a` (slower) and `<group>_b`. The winning participation
 //! is reported as the identification's confidence.
+//!
+//! **Repeated eigenvalues** (two identical, decoupled modes) have no unique
+//! eigenvectors; participations are then taken from the state-localized
+//! basis of the eigenspace ([`super::repeated`]) and the poles are flagged
+//! `repeated`.
 
 use crate::linalg::{eigen, Eigen, LinalgError};
 use crate::model::StateSpace;
@@ -45,6 +50,12 @@ pub struct Pole {
     pub frequency_hz: f64,
     /// Participation of the identifying state group (0..1).
     pub confidence: f64,
+    /// The eigenvalue is repeated (another pole of the model has the same
+    /// value to `analysis::repeated::REPEATED_RELATIVE`): its mode shape is
+    /// one basis vector of a shared eigenspace, chosen localized on the state
+    /// groups (`analysis::repeated`). Left out of JSON when false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub repeated: bool,
     /// Participation of every state group, largest first.
     pub participation: Vec<Participation>,
     /// Index of this eigenvalue in [`Modal::eigen`].
@@ -106,13 +117,26 @@ fn groups(states: &[String]) -> Vec<(String, Vec<usize>)> {
 
 /// Poles of a model and their identification (see the module docs).
 pub fn modes(model: &StateSpace<f64>) -> Result<Modal, LinalgError> {
-    let e = eigen(&model.a)?;
+    let mut e = eigen(&model.a)?;
+    // Repeated eigenvalues: a state-localized basis of each eigenspace, so
+    // that residues and mode shapes read from `Modal::eigen` match the labels.
+    super::repeated::localize(&mut e);
     let poles = identify(&e, &model.states);
     Ok(Modal { eigen: e, poles })
 }
 
-/// Identify the poles of a decomposition (see the module docs).
+/// Identify the poles of a decomposition (see the module docs). At a
+/// repeated eigenvalue the participations are those of a state-localized
+/// basis of its eigenspace (`analysis::repeated`), whatever basis `e` holds.
 pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
+    let mut local;
+    let mut e = e;
+    let repeated: Vec<usize> = super::repeated::clusters(&e.values).concat();
+    if !repeated.is_empty() {
+        local = e.clone();
+        super::repeated::localize(&mut local);
+        e = &local;
+    }
     let n = e.len();
     let groups = groups(states);
     // One representative per conjugate pair (Im > 0) and every real pole.
@@ -196,6 +220,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
                     z.im / (2.0 * std::f64::consts::PI)
                 },
                 confidence: part[r][g],
+                repeated: repeated.contains(&i),
                 participation,
                 index: i,
             }

@@ -274,7 +274,31 @@ impl AnalyzeDoc {
             s.push_str(&t.to_text());
             s.push('\n');
         }
+        s.push_str(&self.repeated_notes());
         s.push_str(&super::response::skipped_notes(&self.skipped));
+        s
+    }
+
+    /// One line per model with repeated eigenvalues (poles flagged
+    /// `repeated`): their mode shapes are a chosen basis, not unique.
+    fn repeated_notes(&self) -> String {
+        let mut s = String::new();
+        for m in &self.models {
+            let names: Vec<&str> = m
+                .poles
+                .iter()
+                .filter(|p| p.repeated)
+                .map(|p| p.mode.as_str())
+                .collect();
+            if !names.is_empty() {
+                s.push_str(&format!(
+                    "\nnote ({}): {} share a repeated eigenvalue; their mode shapes are the \
+                     state-localized basis of the eigenspace and have no derivatives\n",
+                    m.kind.name(),
+                    names.join(", ")
+                ));
+            }
+        }
         s
     }
 }
