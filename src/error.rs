@@ -17,6 +17,8 @@ pub enum Error {
     Flutter(#[from] crate::analysis::flutter::FlutterError),
     #[error(transparent)]
     Response(#[from] crate::analysis::response::ResponseError),
+    #[error("trim: {0}")]
+    Trim(#[from] crate::trim::TrimError),
     #[error(transparent)]
     Analysis(#[from] crate::analysis::AnalysisError),
     #[error("{0}")]

@@ -33,6 +33,7 @@ pub mod study;
 pub mod testing;
 #[cfg(test)]
 mod testutil;
+pub mod trim;
 pub mod vehicle;
 
 pub use error::Error;

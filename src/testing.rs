@@ -153,8 +153,8 @@ mod tests {
             let b = random_aircraft(n, 7).expect("valid aircraft");
             assert_eq!(a, b, "same seed, same aircraft");
             assert_eq!(a.n_modes(), n);
-            // registry: 26 rigid/control parameters + (9 + 2n + 4 + 1) per mode
-            assert_eq!(a.params().len(), 26 + n * (14 + 2 * n));
+            // registry: 28 rigid/control parameters + (10 + 2n + 4 + 1) per mode
+            assert_eq!(a.params().len(), 28 + n * (15 + 2 * n));
         }
         assert_ne!(
             random_aircraft(3, 1).expect("valid"),

@@ -21,8 +21,8 @@ fn readme_example_aircraft_is_valid() {
     .expect("README example parses");
     assert_eq!(v.n_modes(), 1);
     assert_eq!(v.n_controls(), 1);
-    // reference 3, mass 2, flight 2, rigid 7, control 3, mode 9 + 3 arrays of 1 + slope
-    assert_eq!(v.params().len(), 3 + 2 + 2 + 7 + 3 + 9 + 3 + 1);
+    // reference 3, mass 2, flight 2, rigid 9, control 3, mode 10 + 3 arrays of 1 + slope
+    assert_eq!(v.params().len(), 3 + 2 + 2 + 9 + 3 + 10 + 3 + 1);
     for k in flexdyn::model::ModelKind::ALL {
         let m = flexdyn::model::assemble(&v, k).expect("model");
         flexdyn::analysis::modes(&m).expect("poles");

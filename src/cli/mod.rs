@@ -18,6 +18,7 @@ mod response;
 mod run;
 mod sensitivity;
 mod tf;
+mod trim;
 
 #[cfg(test)]
 mod tests {
@@ -165,6 +166,23 @@ pub enum Command {
         /// Write the zeros and poles as CSV (one row per root and model).
         #[arg(long)]
         csv: Option<PathBuf>,
+    },
+    /// Minimum-drag trim flap schedule: alpha and flap deflections (within limits) that trim level flight at each speed.
+    Trim {
+        /// Aircraft file (TOML or JSON).
+        file: PathBuf,
+        /// Speed range FROM..TO with an optional unit suffix (e.g. `50kt..100kt`).
+        #[arg(long)]
+        speeds: String,
+        /// Number of speeds, both ends included.
+        #[arg(long, default_value_t = 6)]
+        points: usize,
+        /// Model: sea (static-elastic, default), elastic (same static equilibrium) or rigid.
+        #[arg(long, default_value = "sea")]
+        model: String,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
     },
     /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
     Response(Box<ResponseArgs>),
@@ -459,6 +477,13 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             csv,
         } => tf::tf(&file, &output, &input, &model, speed, json, csv.as_deref()),
         Command::Response(args) => response::response(*args),
+        Command::Trim {
+            file,
+            speeds,
+            points,
+            model,
+            json,
+        } => trim::run(&file, &speeds, points, &model, json),
         Command::Aero {
             file,
             json,

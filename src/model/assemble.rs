@@ -201,7 +201,8 @@ fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
 /// Whether a registry parameter can change the state matrix `A` of any
 /// model: all but the control derivatives and `CQ_delta` (they enter `B`
 /// only), the pitch slopes (`C` only), the span (no model uses it) and the
-/// flap layout `geometry.flaps[k].*` (the aero layer derives from it only
+/// absolute coefficients `rigid.CL_0`, `rigid.CM_0`, `modes[i].CQ_0`
+/// (trim only), the flap layout `geometry.flaps[k].*` (the aero layer derives from it only
 /// the flaps' control derivatives and `CQ_delta`: `B`). The planform, the
 /// moment reference and the mode shapes do reach `A` through the derived
 /// rigid and aeroelastic derivatives. A
@@ -216,6 +217,9 @@ pub fn enters_state_matrix(path: ParamPath) -> bool {
             | ParamPath::Mode(_, "pitch_slope")
             | ParamPath::Field("reference.span")
             | ParamPath::Flap(..)
+            | ParamPath::Field("rigid.CL_0")
+            | ParamPath::Field("rigid.CM_0")
+            | ParamPath::Mode(_, "CQ_0")
     )
 }
 

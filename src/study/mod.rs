@@ -12,6 +12,7 @@ pub mod sensitivity;
 pub mod speed_unit;
 pub mod table;
 pub mod transfer;
+pub mod trim;
 
 pub use analyze::{analyze, analyze_models, AnalyzeDoc};
 pub use output::write_outputs;

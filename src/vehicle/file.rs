@@ -112,6 +112,10 @@ struct FileRigid {
     CD_alpha: f64,
     #[serde(default)]
     CD_q: f64,
+    #[serde(default)]
+    CL_0: f64,
+    #[serde(default)]
+    CM_0: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -123,6 +127,8 @@ struct FileControl {
     CL: Option<f64>,
     CD: Option<f64>,
     CM: Option<f64>,
+    min_deg: Option<f64>,
+    max_deg: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -141,6 +147,8 @@ struct FileMode {
     CM_etadot: Option<f64>,
     CQ_alpha: Option<f64>,
     CQ_q: Option<f64>,
+    #[serde(default)]
+    CQ_0: f64,
     CQ_eta: Option<Vec<f64>>,
     CQ_etadot: Option<Vec<f64>>,
     CQ_delta: Option<Vec<f64>>,
@@ -164,12 +172,20 @@ const FLIGHT: Section = Section {
 };
 const RIGID: Section = Section {
     keys: &[
-        "CL_alpha", "CL_q", "CM_alpha", "CM_q", "CD_0", "CD_alpha", "CD_q",
+        "CL_alpha", "CL_q", "CM_alpha", "CM_q", "CD_0", "CD_alpha", "CD_q", "CL_0", "CM_0",
     ],
     children: &[],
 };
 const CONTROL: Section = Section {
-    keys: &["name", "description", "CL", "CD", "CM"],
+    keys: &[
+        "name",
+        "description",
+        "CL",
+        "CD",
+        "CM",
+        "min_deg",
+        "max_deg",
+    ],
     children: &[],
 };
 const MODE: Section = Section {
@@ -185,6 +201,7 @@ const MODE: Section = Section {
         "CM_etadot",
         "CQ_alpha",
         "CQ_q",
+        "CQ_0",
         "CQ_eta",
         "CQ_etadot",
         "CQ_delta",
@@ -418,7 +435,10 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
     let mut controls: Vec<Control<f64>> = Vec::with_capacity(raw.controls.len());
     for (j, c) in raw.controls.into_iter().enumerate() {
         let flap = derive && flap_controls.contains(&c.name);
+        let (min_deg, max_deg) = deflection_limits(&err, j, c.min_deg, c.max_deg)?;
         controls.push(Control {
+            min_deg,
+            max_deg,
             cl: need(&mut given, format!("controls[{j}].CL"), c.CL, flap)?,
             cm: need(&mut given, format!("controls[{j}].CM"), c.CM, flap)?,
             cd: match c.CD {
@@ -469,6 +489,8 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
             cl: 0.0,
             cd: 0.0,
             cm: 0.0,
+            min_deg: super::DEFAULT_MIN_DEG,
+            max_deg: super::DEFAULT_MAX_DEG,
         });
     }
     let n_controls = controls.len();
@@ -577,6 +599,7 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
             cm_etadot,
             cq_alpha,
             cq_q,
+            cq_0: m.CQ_0,
             cq_eta,
             cq_etadot,
             cq_delta,
@@ -593,6 +616,8 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
         cd_0: r.CD_0,
         cd_alpha: r.CD_alpha,
         cd_q: r.CD_q,
+        cl_0: r.CL_0,
+        cm_0: r.CM_0,
     };
     let geometry = match (raw.geometry, source) {
         (Some(g), Some(s)) => Some(g.build(file, s)?),
@@ -626,6 +651,38 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
         super::geometry::check(g, &shapes).map_err(|(path, message)| err(&path, message))?;
     }
     Ok(Tabulated { vehicle: v, given })
+}
+
+/// A control's deflection limits `min_deg`, `max_deg` (defaults
+/// [`super::DEFAULT_MIN_DEG`], [`super::DEFAULT_MAX_DEG`]): finite, within
+/// +-90 deg, `min_deg <= max_deg`.
+fn deflection_limits(
+    err: &impl Fn(&str, String) -> InputError,
+    j: usize,
+    min: Option<f64>,
+    max: Option<f64>,
+) -> Result<(f64, f64), InputError> {
+    let lo = min.unwrap_or(super::DEFAULT_MIN_DEG);
+    let hi = max.unwrap_or(super::DEFAULT_MAX_DEG);
+    for (field, x) in [("min_deg", lo), ("max_deg", hi)] {
+        if !(x.is_finite() && (-90.0..=90.0).contains(&x)) {
+            return Err(err(
+                &format!("controls[{j}].{field}"),
+                format!("expected a deflection limit in degrees within -90 to 90, found {x}"),
+            ));
+        }
+    }
+    if lo > hi {
+        return Err(err(
+            &format!("controls[{j}].min_deg"),
+            format!(
+                "expected min_deg <= max_deg, found min_deg = {} > max_deg = {}",
+                sig(lo, 4),
+                sig(hi, 4)
+            ),
+        ));
+    }
+    Ok((lo, hi))
 }
 
 /// The rule for control names (they are input names on the command line,

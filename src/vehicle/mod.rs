@@ -76,6 +76,11 @@ pub struct Rigid<T> {
     pub cd_0: T,
     pub cd_alpha: T,
     pub cd_q: T,
+    /// Lift coefficient at `alpha = 0`, zero deflections and `eta = 0`
+    /// (absolute; trim only: the linear models are perturbation models).
+    pub cl_0: T,
+    /// Pitching-moment coefficient at `alpha = 0`, zero deflections and `eta = 0`.
+    pub cm_0: T,
 }
 
 /// One (symmetric) control input: derivatives per rad of deflection.
@@ -86,7 +91,15 @@ pub struct Control<T> {
     pub cl: T,
     pub cd: T,
     pub cm: T,
+    /// Deflection limits in degrees (trim and blending; not registry
+    /// parameters: they are bounds, not model inputs).
+    pub min_deg: f64,
+    pub max_deg: f64,
 }
+
+/// Default deflection limits, deg (README "Aircraft file").
+pub const DEFAULT_MIN_DEG: f64 = -20.0;
+pub const DEFAULT_MAX_DEG: f64 = 20.0;
 
 /// One elastic mode with its aeroelastic derivatives (paper Table 1, Table C).
 #[derive(Debug, Clone, PartialEq)]
@@ -101,6 +114,9 @@ pub struct Mode<T> {
     pub cm_etadot: T,
     pub cq_alpha: T,
     pub cq_q: T,
+    /// Generalized force coefficient at `alpha = 0`, zero deflections and
+    /// `eta = 0` (absolute; trim only).
+    pub cq_0: T,
     /// `CQ_{i,eta_j}` over modes j.
     pub cq_eta: Vec<T>,
     /// `CQ_{i,etadot_j}` over modes j.
@@ -357,6 +373,8 @@ impl<T: Clone> Vehicle<T> {
             cd_0: f(F("rigid.CD_0"), &g.cd_0),
             cd_alpha: f(F("rigid.CD_alpha"), &g.cd_alpha),
             cd_q: f(F("rigid.CD_q"), &g.cd_q),
+            cl_0: f(F("rigid.CL_0"), &g.cl_0),
+            cm_0: f(F("rigid.CM_0"), &g.cm_0),
         };
         let controls = self
             .controls
@@ -368,6 +386,8 @@ impl<T: Clone> Vehicle<T> {
                 cl: f(C(j, "CL"), &c.cl),
                 cd: f(C(j, "CD"), &c.cd),
                 cm: f(C(j, "CM"), &c.cm),
+                min_deg: c.min_deg,
+                max_deg: c.max_deg,
             })
             .collect();
         let modes = self
@@ -385,6 +405,7 @@ impl<T: Clone> Vehicle<T> {
                 let cm_etadot = s("CM_etadot", &m.cm_etadot);
                 let cq_alpha = s("CQ_alpha", &m.cq_alpha);
                 let cq_q = s("CQ_q", &m.cq_q);
+                let cq_0 = s("CQ_0", &m.cq_0);
                 let mut arr = |field: &'static str, v: &[T]| -> Vec<U> {
                     v.iter()
                         .enumerate()
@@ -421,6 +442,7 @@ impl<T: Clone> Vehicle<T> {
                     cm_etadot,
                     cq_alpha,
                     cq_q,
+                    cq_0,
                     cq_eta,
                     cq_etadot,
                     cq_delta,

@@ -175,6 +175,8 @@ pub fn check(v: &Vehicle<f64>) -> Result<(), (String, String)> {
         ("rigid.CD_0", r.cd_0),
         ("rigid.CD_alpha", r.cd_alpha),
         ("rigid.CD_q", r.cd_q),
+        ("rigid.CL_0", r.cl_0),
+        ("rigid.CM_0", r.cm_0),
     ] {
         if big(x) {
             return e(name, format!("{} {why}", sig(x, 3)));
@@ -220,6 +222,7 @@ pub fn check(v: &Vehicle<f64>) -> Result<(), (String, String)> {
             ("CM_etadot".into(), m.cm_etadot, k[i] * rate),
             ("CQ_alpha".into(), m.cq_alpha, k[i]),
             ("CQ_q".into(), m.cq_q, k[i] * rate),
+            ("CQ_0".into(), m.cq_0, k[i]),
         ];
         for (j, x) in m.cq_eta.iter().enumerate() {
             entries.push((format!("CQ_eta[{j}]"), *x, k[i] * k[j]));

@@ -49,21 +49,25 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
     let g = &v.rigid;
     let _ = writeln!(
         s,
-        "[rigid]\nCL_alpha = {:?}\nCL_q = {:?}\nCM_alpha = {:?}\nCM_q = {:?}\nCD_0 = {:?}\nCD_alpha = {:?}\nCD_q = {:?}\n",
-        g.cl_alpha, g.cl_q, g.cm_alpha, g.cm_q, g.cd_0, g.cd_alpha, g.cd_q
+        "[rigid]\nCL_alpha = {:?}\nCL_q = {:?}\nCM_alpha = {:?}\nCM_q = {:?}\nCD_0 = {:?}\nCD_alpha = {:?}\nCD_q = {:?}\nCL_0 = {:?}\nCM_0 = {:?}\n",
+        g.cl_alpha, g.cl_q, g.cm_alpha, g.cm_q, g.cd_0, g.cd_alpha, g.cd_q, g.cl_0, g.cm_0
     );
     for c in &v.controls {
         let _ = writeln!(s, "[[controls]]\nname = {}", q(&c.name));
         if let Some(d) = &c.description {
             let _ = writeln!(s, "description = {}", q(d));
         }
-        let _ = writeln!(s, "CL = {:?}\nCD = {:?}\nCM = {:?}\n", c.cl, c.cd, c.cm);
+        let _ = writeln!(
+            s,
+            "CL = {:?}\nCD = {:?}\nCM = {:?}\nmin_deg = {:?}\nmax_deg = {:?}\n",
+            c.cl, c.cd, c.cm, c.min_deg, c.max_deg
+        );
     }
     for m in &v.modes {
         let _ = writeln!(
             s,
             "[[modes]]\nname = {}\nfrequency_hz = {:?}\ndamping = {:?}\ngeneralized_mass = {:?}\n\
-             CL_eta = {:?}\nCL_etadot = {:?}\nCM_eta = {:?}\nCM_etadot = {:?}\nCQ_alpha = {:?}\nCQ_q = {:?}\n\
+             CL_eta = {:?}\nCL_etadot = {:?}\nCM_eta = {:?}\nCM_etadot = {:?}\nCQ_alpha = {:?}\nCQ_q = {:?}\nCQ_0 = {:?}\n\
              CQ_eta = {}\nCQ_etadot = {}\nCQ_delta = {}",
             q(&m.name),
             m.frequency_hz,
@@ -75,6 +79,7 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
             m.cm_etadot,
             m.cq_alpha,
             m.cq_q,
+            m.cq_0,
             list(&m.cq_eta),
             list(&m.cq_etadot),
             list(&m.cq_delta)
