@@ -13,6 +13,7 @@ pub mod speed_unit;
 pub mod table;
 pub mod transfer;
 pub mod trim;
+pub mod trim_section;
 
 pub use analyze::{analyze, analyze_models, AnalyzeDoc};
 pub use output::write_outputs;
@@ -49,6 +50,8 @@ pub struct Study {
     pub transfer: Vec<transfer::TransferSpec>,
     #[serde(default)]
     pub response: Vec<response::ResponseSection>,
+    /// `[trim]`: minimum-drag trim schedule.
+    pub trim: Option<trim_section::TrimSpec>,
     /// What `results.json` keeps.
     #[serde(default)]
     pub results: ResultsOptions,
@@ -154,6 +157,7 @@ const STUDY: Section = Section {
         "residues",
         "transfer",
         "response",
+        "trim",
         "results",
     ],
     children: &[
@@ -164,6 +168,7 @@ const STUDY: Section = Section {
         ("residues", &residues::RESIDUES_KEYS),
         ("transfer", &transfer::TRANSFER_KEYS),
         ("response", &response::RESPONSE_KEYS),
+        ("trim", &trim_section::TRIM_KEYS),
     ],
 };
 
@@ -358,6 +363,8 @@ pub struct StudyResults {
     pub transfer: Vec<transfer::TransferDoc>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub response: Vec<response::ResponseSectionDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trim: Option<trim_section::TrimSectionDoc>,
     /// The study's `[results]` options (applied by [`StudyResults::for_json`]).
     #[serde(skip)]
     pub options: ResultsOptions,
@@ -428,6 +435,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         residues: None,
         transfer: vec![],
         response: vec![],
+        trim: None,
         options: s.study.results,
     };
     let file = crate::fmt::printable(&s.path.display().to_string(), 200);
@@ -492,6 +500,11 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         let (doc, text) = spec.run(v).map_err(|e| e.context(at("[sensitivity]")))?;
         md.push_str(&text);
         results.sensitivity = Some(doc);
+    }
+    if let Some(spec) = &s.study.trim {
+        let (doc, text) = spec.run(v).map_err(|e| e.context(at("[trim]")))?;
+        md.push_str(&text);
+        results.trim = Some(doc);
     }
     crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
     Ok((results, md))

@@ -144,6 +144,12 @@ fn write_all(
         }
         r.write_plots(dir)?;
     }
+    if let Some(t) = &results.trim {
+        if next() {
+            return Ok(false);
+        }
+        t.write_plots(dir)?;
+    }
     if let Some(r) = &results.residues {
         if next() {
             return Ok(false);
