@@ -1,8 +1,9 @@
 //! Issue 14 benchmarks: minimum-drag trim schedules end to end (6 speeds,
 //! SEA model, with the rigid-schedule comparison at every speed), for Geri
 //! (geometry: the aero layer's induced-drag form is derived once per
-//! schedule, inside the timing) and mAEWing2 (tables, an LP); and one SEA
-//! trim point alone. Run: `cargo bench --bench trim`.
+//! schedule, inside the timing) and mAEWing2 (tables, an LP); one SEA trim
+//! point alone; and the flap blend of mAEWing2 (4 flaps, 180 + 42 cone
+//! programs, residues included). Run: `cargo bench --bench trim`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexdyn::model::ModelKind;
 use flexdyn::trim::{schedule, trim_point, DragModel};
@@ -49,5 +50,29 @@ fn bench(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, bench);
+fn blend(c: &mut Criterion) {
+    use flexdyn::trim::blend::{optimal_blend, BlendData};
+    let v = flexdyn::vehicle::load("studies/maewing2_calibrated.toml").expect("file");
+    let m = flexdyn::model::assemble(&v, ModelKind::Elastic).expect("model");
+    let flaps: Vec<String> = (2..=5).map(|k| format!("delta_{k}")).collect();
+    c.bench_function(
+        "maewing2 flap blend: residues + SOCP phase search (4 flaps)",
+        |b| {
+            b.iter(|| {
+                let d = BlendData::of(
+                    black_box(&m),
+                    "q_cb",
+                    &flaps,
+                    "short_period",
+                    "aeroelastic_1",
+                )
+                .expect("residues");
+                let beta = 0.25 * d.b[2].norm();
+                optimal_blend(&d, beta).expect("blend")
+            })
+        },
+    );
+}
+
+criterion_group!(benches, bench, blend);
 criterion_main!(benches);

@@ -3,6 +3,7 @@
 //! `out/<study>/results.json`.
 
 pub mod analyze;
+pub mod blend_section;
 pub mod flutter;
 pub mod output;
 pub mod residues;
@@ -52,6 +53,8 @@ pub struct Study {
     pub response: Vec<response::ResponseSection>,
     /// `[trim]`: minimum-drag trim schedule.
     pub trim: Option<trim_section::TrimSpec>,
+    /// `[blend]`: flap blending for modal isolation.
+    pub blend: Option<blend_section::BlendSpec>,
     /// What `results.json` keeps.
     #[serde(default)]
     pub results: ResultsOptions,
@@ -158,6 +161,7 @@ const STUDY: Section = Section {
         "transfer",
         "response",
         "trim",
+        "blend",
         "results",
     ],
     children: &[
@@ -169,6 +173,7 @@ const STUDY: Section = Section {
         ("transfer", &transfer::TRANSFER_KEYS),
         ("response", &response::RESPONSE_KEYS),
         ("trim", &trim_section::TRIM_KEYS),
+        ("blend", &blend_section::BLEND_KEYS),
     ],
 };
 
@@ -251,6 +256,10 @@ pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
         .chain(std::iter::once((
             "residues.aircraft".to_string(),
             study.residues.as_ref().and_then(|r| r.aircraft.as_ref()),
+        )))
+        .chain(std::iter::once((
+            "blend.aircraft".to_string(),
+            study.blend.as_ref().and_then(|r| r.aircraft.as_ref()),
         )))
         .chain(
             study
@@ -365,6 +374,8 @@ pub struct StudyResults {
     pub response: Vec<response::ResponseSectionDoc>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trim: Option<trim_section::TrimSectionDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blend: Option<blend_section::BlendSectionDoc>,
     /// The study's `[results]` options (applied by [`StudyResults::for_json`]).
     #[serde(skip)]
     pub options: ResultsOptions,
@@ -436,6 +447,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         transfer: vec![],
         response: vec![],
         trim: None,
+        blend: None,
         options: s.study.results,
     };
     let file = crate::fmt::printable(&s.path.display().to_string(), 200);
@@ -505,6 +517,12 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         let (doc, text) = spec.run(v).map_err(|e| e.context(at("[trim]")))?;
         md.push_str(&text);
         results.trim = Some(doc);
+    }
+    if let Some(spec) = &s.study.blend {
+        let dir = s.path.parent().unwrap_or(Path::new("."));
+        let (doc, text) = spec.run(v, dir).map_err(|e| e.context(at("[blend]")))?;
+        md.push_str(&text);
+        results.blend = Some(doc);
     }
     crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
     Ok((results, md))

@@ -150,6 +150,12 @@ fn write_all(
         }
         t.write_plots(dir)?;
     }
+    if let Some(b) = &results.blend {
+        if next() {
+            return Ok(false);
+        }
+        b.write_plots(dir)?;
+    }
     if let Some(r) = &results.residues {
         if next() {
             return Ok(false);

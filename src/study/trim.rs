@@ -168,7 +168,7 @@ pub fn trim_tables(v: &Vehicle<f64>, unit: Option<SpeedUnit>, s: &TrimSchedule) 
                     format!("{:.6}", p.cd),
                     format!("{:.6}", c.rigid.cd),
                     format!("{:.6} ({})", c.retrimmed.cd, c.retrimmed.status.as_str()),
-                    format!("{:.6}", c.drag_saved),
+                    format!("{:.2e}", c.drag_saved),
                     if c.retrimmed.cd.abs() > 0.0 {
                         format!("{:.2}", 100.0 * c.drag_saved / c.retrimmed.cd)
                     } else {

@@ -57,6 +57,8 @@ pub struct DragComparisonDoc {
 #[derive(Debug, Clone, Serialize)]
 pub struct LoadingDoc {
     pub speed: f64,
+    /// Unit of `y` (the file's length unit).
+    pub length_unit: String,
     pub y: Vec<f64>,
     pub optimum: Vec<f64>,
     pub rigid_schedule: Vec<f64>,
@@ -171,6 +173,7 @@ impl TrimSpec {
                     let (_, rig) = loading_of(v, d, &rt);
                     loading = Some(LoadingDoc {
                         speed: display_speed(v, unit, speed).0,
+                        length_unit: v.units.length().to_string(),
                         y,
                         optimum: opt,
                         rigid_schedule: rig,
@@ -255,7 +258,7 @@ impl TrimSectionDoc {
                     self.aircraft,
                     crate::fmt::sig(l.speed, 4)
                 ),
-                "y",
+                format!("y [{}]", l.length_unit),
                 "c_l c / cbar",
             )
             .hline(0.0);

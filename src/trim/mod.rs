@@ -19,6 +19,7 @@
 //! `divergence` (no static equilibrium: the static-elastic stiffness is
 //! singular), `unbounded` or `solver_failure`.
 
+pub mod blend;
 pub mod conic;
 pub mod linear;
 pub mod nlp;

@@ -1,0 +1,225 @@
+//! Flap blending for modal isolation (issue 14 part 3).
+//!
+//! A blend vector `w` over symmetric flaps `j` drives them together from one
+//! pitch command: `b_w = sum_j w_j b_j`. Impulse residues (paper Eq. 46)
+//! are linear in it: `R_k(w) = (c v_k)(w_k B w) = sum_j R_kj w_j`, complex.
+//! The blend maximizes the target mode's residue magnitude (the short
+//! period in `q_cb`) with the isolated mode's below a bound (the first
+//! aeroelastic mode) and the blend's Euclidean norm at most 1 (a unit
+//! command moves the flaps by at most 1 rad in total, so the residues are
+//! per rad of command, comparable with a single flap's):
+//!
+//! ```text
+//! maximize |a^T w|   subject to |b^T w| <= beta,  ||w||_2 <= 1
+//! ```
+//!
+//! Maximizing a magnitude is not convex, but `|z| = max_phi Re(e^{-i phi} z)`:
+//! for a fixed phase the problem is a second-order cone program (a linear
+//! objective, `|b^T w| <= beta` a 3-dimensional cone, `||w|| <= 1` an
+//! `(m+1)`-dimensional one), solved by clarabel directly ([`super::conic`]);
+//! the optimum over `phi` (in `[0, pi)`: `w -> -w` covers the rest) is
+//! the global one. A grid of 180 phases brackets it and a golden-section
+//! search refines it.
+
+use super::conic::{Conic, ConicStatus, Soc};
+use crate::analysis::{modes, residues::residues};
+use crate::model::StateSpace;
+use crate::Error;
+use nalgebra::{Complex, DMatrix};
+use serde::Serialize;
+
+/// The complex residues of the two modes, per input.
+#[derive(Debug, Clone)]
+pub struct BlendData {
+    pub inputs: Vec<String>,
+    /// `R_target,j`.
+    pub a: Vec<Complex<f64>>,
+    /// `R_isolated,j`.
+    pub b: Vec<Complex<f64>>,
+}
+
+fn dot(r: &[Complex<f64>], w: &[f64]) -> Complex<f64> {
+    r.iter().zip(w).map(|(a, x)| a * *x).sum()
+}
+
+impl BlendData {
+    /// From a model: residues of `output` for `target` and `isolated` modes
+    /// (names as the mode identification gives them).
+    pub fn of(
+        m: &StateSpace<f64>,
+        output: &str,
+        inputs: &[String],
+        target: &str,
+        isolated: &str,
+    ) -> Result<Self, Error> {
+        let modal = modes(m)?;
+        for name in [target, isolated] {
+            if modal.pole(name).is_none() {
+                let have: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
+                return Err(Error::usage(format!(
+                    "blend: no mode `{name}` in the {} model (modes: {})",
+                    m.kind.name(),
+                    have.join(", ")
+                )));
+            }
+        }
+        let r = residues(m, &modal, output, inputs)?;
+        let pick = |mode: &str| {
+            inputs
+                .iter()
+                .map(|i| {
+                    r.iter()
+                        .find(|x| x.mode == mode && &x.input == i)
+                        .map(|x| Complex::new(x.re, x.im))
+                        .unwrap_or_default()
+                })
+                .collect()
+        };
+        Ok(BlendData {
+            inputs: inputs.to_vec(),
+            a: pick(target),
+            b: pick(isolated),
+        })
+    }
+    /// `(|R_target(w)|, |R_isolated(w)|)`.
+    pub fn magnitudes(&self, w: &[f64]) -> (f64, f64) {
+        (dot(&self.a, w).norm(), dot(&self.b, w).norm())
+    }
+}
+
+/// The blend optimum.
+#[derive(Debug, Clone, Serialize)]
+pub struct Blend {
+    pub inputs: Vec<String>,
+    pub weights: Vec<f64>,
+    pub target_residue: f64,
+    pub isolated_residue: f64,
+    pub bound: f64,
+    /// Phase of the target residue the optimum aligns with (rad).
+    pub phase: f64,
+    pub status: String,
+}
+
+/// One phase's SOCP: maximize `Re(e^{-i phi} a^T w)`; its value and `w`.
+fn phase_socp(d: &BlendData, beta: f64, phi: f64) -> Option<(f64, Vec<f64>)> {
+    let m = d.a.len();
+    let mut c = Conic::new(m);
+    let (cs, sn) = (phi.cos(), phi.sin());
+    c.q = d.a.iter().map(|a| -(cs * a.re + sn * a.im)).collect();
+    let mut gb = DMatrix::zeros(2, m);
+    for j in 0..m {
+        gb[(0, j)] = -d.b[j].re;
+        gb[(1, j)] = -d.b[j].im;
+    }
+    c.soc.push(Soc {
+        g_t: vec![0.0; m],
+        h_t: beta,
+        g_u: gb,
+        h_u: vec![0.0; 2],
+    });
+    c.soc.push(Soc {
+        g_t: vec![0.0; m],
+        h_t: 1.0,
+        g_u: -DMatrix::identity(m, m),
+        h_u: vec![0.0; m],
+    });
+    let s = c.solve();
+    matches!(s.status, ConicStatus::Solved | ConicStatus::Inaccurate)
+        .then(|| (-super::linear::dot(&c.q, &s.x), s.x))
+}
+
+/// The optimal blend (module docs). `beta >= 0`.
+pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, Error> {
+    if !(beta.is_finite() && beta >= 0.0) {
+        return Err(Error::usage(format!(
+            "blend: the isolated mode's residue bound must be >= 0, got {beta}"
+        )));
+    }
+    if d.a.is_empty() {
+        return Err(Error::usage("blend: no inputs to blend"));
+    }
+    let n = 180;
+    let mut best: Option<(f64, f64, Vec<f64>)> = None;
+    for k in 0..n {
+        let phi = std::f64::consts::PI * k as f64 / n as f64;
+        if let Some((v, w)) = phase_socp(d, beta, phi) {
+            if best.as_ref().is_none_or(|b| v > b.0) {
+                best = Some((v, phi, w));
+            }
+        }
+    }
+    let Some((mut bv, mut bphi, mut bw)) = best else {
+        return Err(Error::usage("blend: every phase's cone program failed"));
+    };
+    // golden-section refinement of g(phi) around the best grid phase
+    let h = std::f64::consts::PI / n as f64;
+    let (mut lo, mut hi) = (bphi - h, bphi + h);
+    let gr = (5f64.sqrt() - 1.0) / 2.0;
+    let g = |p: f64| {
+        phase_socp(d, beta, p)
+            .map(|x| x.0)
+            .unwrap_or(f64::NEG_INFINITY)
+    };
+    let (mut x1, mut x2) = (hi - gr * (hi - lo), lo + gr * (hi - lo));
+    let (mut f1, mut f2) = (g(x1), g(x2));
+    for _ in 0..40 {
+        if f1 > f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - gr * (hi - lo);
+            f1 = g(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + gr * (hi - lo);
+            f2 = g(x2);
+        }
+    }
+    let phi = 0.5 * (lo + hi);
+    if let Some((v, w)) = phase_socp(d, beta, phi) {
+        if v > bv {
+            bv = v;
+            bphi = phi;
+            bw = w;
+        }
+    }
+    let (t, i) = d.magnitudes(&bw);
+    Ok(Blend {
+        inputs: d.inputs.clone(),
+        weights: bw,
+        target_residue: t.max(bv),
+        isolated_residue: i,
+        bound: beta,
+        phase: bphi,
+        status: "optimal".into(),
+    })
+}
+
+/// The model with one more input, `name`, whose column is `sum_j w_j b_j`
+/// (for responses of the blended command).
+pub fn with_blended_input(
+    m: &StateSpace<f64>,
+    inputs: &[String],
+    w: &[f64],
+    name: &str,
+) -> Result<StateSpace<f64>, Error> {
+    let mut col = nalgebra::DVector::zeros(m.n_states());
+    for (i, wi) in inputs.iter().zip(w) {
+        let j = crate::analysis::residues::input_index(m, i)?;
+        col += m.b.column(j) * *wi;
+    }
+    let mut out = m.clone();
+    out.b = m.b.clone().insert_column(m.b.ncols(), 0.0);
+    out.b.set_column(m.b.ncols(), &col);
+    out.d = m.d.clone().insert_column(m.d.ncols(), 0.0);
+    for (k, i) in inputs.iter().enumerate() {
+        let j = crate::analysis::residues::input_index(m, i)?;
+        for r in 0..m.d.nrows() {
+            out.d[(r, m.d.ncols())] += m.d[(r, j)] * w[k];
+        }
+    }
+    out.inputs.push(name.to_string());
+    Ok(out)
+}
