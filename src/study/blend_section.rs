@@ -207,8 +207,8 @@ impl BlendSpec {
             header: vec![
                 "command".into(),
                 "weights".into(),
-                format!("|R| {}", self.target),
-                format!("|R| {}", self.isolate),
+                format!("residue {} (magnitude)", self.target),
+                format!("residue {} (magnitude)", self.isolate),
             ],
             rows,
         };

@@ -185,6 +185,14 @@ pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, Error> {
             bw = w;
         }
     }
+    // sign: `w` and `-w` are equally optimal; take the one whose target
+    // residue points the way the strongest single flap's does, so the
+    // blended command pitches the same way as that flap
+    if let Some(jb) = (0..d.a.len()).max_by(|&i, &j| d.a[i].norm().total_cmp(&d.a[j].norm())) {
+        if (d.a[jb].conj() * dot(&d.a, &bw)).re < 0.0 {
+            bw.iter_mut().for_each(|x| *x = -*x);
+        }
+    }
     let (t, i) = d.magnitudes(&bw);
     Ok(Blend {
         inputs: d.inputs.clone(),
