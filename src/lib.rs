@@ -4,7 +4,8 @@
 //!
 //! Layers (each depends only on those above it):
 //! [`scalar`] → [`vehicle`] → [`model`] → [`linalg`] → [`analysis`] →
-//! [`evaluate`] (the one evaluation path) → [`study`].
+//! [`evaluate`] (the one evaluation path) → [`study`]; [`serve`] (the
+//! JSON-lines server) and [`cli`] are front ends.
 //!
 //! ```
 //! use flexdyn::model::{assemble, ModelKind};
@@ -26,8 +27,11 @@ pub mod fmt;
 pub mod linalg;
 pub mod model;
 pub mod optimize;
+#[cfg(feature = "python")]
+pub mod python;
 pub mod report;
 pub mod scalar;
+pub mod serve;
 pub mod study;
 #[doc(hidden)]
 pub mod testing;
