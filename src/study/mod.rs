@@ -3,6 +3,7 @@
 //! `out/<study>/results.json`.
 
 pub mod analyze;
+pub mod blend_section;
 pub mod flutter;
 pub mod optimize;
 pub mod output;
@@ -13,6 +14,8 @@ pub mod sensitivity;
 pub mod speed_unit;
 pub mod table;
 pub mod transfer;
+pub mod trim;
+pub mod trim_section;
 
 pub use analyze::{analyze, analyze_models, AnalyzeDoc};
 pub use output::write_outputs;
@@ -50,6 +53,10 @@ pub struct Study {
     pub transfer: Vec<transfer::TransferSpec>,
     #[serde(default)]
     pub response: Vec<response::ResponseSection>,
+    /// `[trim]`: minimum-drag trim schedule.
+    pub trim: Option<trim_section::TrimSpec>,
+    /// `[blend]`: flap blending for modal isolation.
+    pub blend: Option<blend_section::BlendSpec>,
     /// What `results.json` keeps.
     #[serde(default)]
     pub results: ResultsOptions,
@@ -156,6 +163,8 @@ const STUDY: Section = Section {
         "optimize",
         "transfer",
         "response",
+        "trim",
+        "blend",
         "results",
     ],
     children: &[
@@ -167,6 +176,8 @@ const STUDY: Section = Section {
         ("optimize", &optimize::spec::OPTIMIZE_KEYS),
         ("transfer", &transfer::TRANSFER_KEYS),
         ("response", &response::RESPONSE_KEYS),
+        ("trim", &trim_section::TRIM_KEYS),
+        ("blend", &blend_section::BLEND_KEYS),
     ],
 };
 
@@ -249,6 +260,10 @@ pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
         .chain(std::iter::once((
             "residues.aircraft".to_string(),
             study.residues.as_ref().and_then(|r| r.aircraft.as_ref()),
+        )))
+        .chain(std::iter::once((
+            "blend.aircraft".to_string(),
+            study.blend.as_ref().and_then(|r| r.aircraft.as_ref()),
         )))
         .chain(
             study
@@ -363,6 +378,10 @@ pub struct StudyResults {
     pub response: Vec<response::ResponseSectionDoc>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimize: Option<optimize::OptimizeDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trim: Option<trim_section::TrimSectionDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blend: Option<blend_section::BlendSectionDoc>,
     /// The study's `[results]` options (applied by [`StudyResults::for_json`]).
     #[serde(skip)]
     pub options: ResultsOptions,
@@ -434,6 +453,8 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         transfer: vec![],
         response: vec![],
         optimize: None,
+        trim: None,
+        blend: None,
         options: s.study.results,
     };
     let file = crate::fmt::printable(&s.path.display().to_string(), 200);
@@ -504,6 +525,16 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
             .map_err(|e| e.context(at("[optimize]")))?;
         md.push_str(&text);
         results.optimize = Some(doc);
+    if let Some(spec) = &s.study.trim {
+        let (doc, text) = spec.run(v).map_err(|e| e.context(at("[trim]")))?;
+        md.push_str(&text);
+        results.trim = Some(doc);
+    }
+    if let Some(spec) = &s.study.blend {
+        let dir = s.path.parent().unwrap_or(Path::new("."));
+        let (doc, text) = spec.run(v, dir).map_err(|e| e.context(at("[blend]")))?;
+        md.push_str(&text);
+        results.blend = Some(doc);
     }
     crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
     Ok((results, md))

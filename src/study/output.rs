@@ -149,6 +149,17 @@ fn write_all(
             return Ok(false);
         }
         o.write_files(dir)?;
+    if let Some(t) = &results.trim {
+        if next() {
+            return Ok(false);
+        }
+        t.write_plots(dir)?;
+    }
+    if let Some(b) = &results.blend {
+        if next() {
+            return Ok(false);
+        }
+        b.write_plots(dir)?;
     }
     if let Some(r) = &results.residues {
         if next() {
