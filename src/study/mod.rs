@@ -525,6 +525,7 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
             .map_err(|e| e.context(at("[optimize]")))?;
         md.push_str(&text);
         results.optimize = Some(doc);
+    }
     if let Some(spec) = &s.study.trim {
         let (doc, text) = spec.run(v).map_err(|e| e.context(at("[trim]")))?;
         md.push_str(&text);

@@ -149,6 +149,7 @@ fn write_all(
             return Ok(false);
         }
         o.write_files(dir)?;
+    }
     if let Some(t) = &results.trim {
         if next() {
             return Ok(false);

@@ -63,6 +63,8 @@ pub fn optimize_study(
         transfer: vec![],
         response: vec![],
         optimize: Some(doc),
+        trim: None,
+        blend: None,
         options: s.study.results,
     };
     crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
