@@ -2,6 +2,7 @@
 //! sensitivities, flutter, impulse residues and transfer functions.
 pub mod error;
 pub mod flutter;
+pub mod margins;
 pub mod modes;
 pub mod quantity;
 pub mod residues;
@@ -9,6 +10,7 @@ pub mod response;
 pub mod transfer;
 
 pub use error::AnalysisError;
+pub use margins::{loop_margins, LoopMargins, Margin};
 pub use modes::{identify, modes, Modal, Participation, Pole, PoleKind};
 pub use quantity::PoleQuantity;
 pub use residues::{residues, Residue};

@@ -87,7 +87,8 @@ impl Design {
             lower,
             upper,
             scale: scale.unwrap_or(if value != 0.0 { value.abs() } else { 1.0 }),
-            enters_state_matrix: enters_state_matrix(path),
+            // closed loops: B and C reach A (model::feedback)
+            enters_state_matrix: enters_state_matrix(path) || !self.current.feedback.is_empty(),
         });
     }
 

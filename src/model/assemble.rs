@@ -22,6 +22,17 @@ pub enum ModelError {
     SingularResidualization { rcond: f64, speed: f64 },
     #[error("the SEA model needs at least one elastic mode")]
     NoModes,
+    #[error("feedback[{index}].output: the model has no output `{output}` (its outputs: {available})")]
+    FeedbackOutput {
+        index: usize,
+        output: String,
+        available: String,
+    },
+    #[error(
+        "algebraic feedback loop: I - K D is singular (relative smallest singular value \
+         {rcond:.3e}); the [[feedback]] loops cannot be closed"
+    )]
+    AlgebraicLoop { rcond: f64 },
     #[error("unknown model kind `{0}` (expected rigid, elastic or sea)")]
     UnknownKind(String),
     /// In a list, where `all` is accepted too.
@@ -207,7 +218,9 @@ fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
 /// rigid and aeroelastic derivatives. A
 /// declared sparsity pattern, as OpenMDAO's `declare_partials`: gradients
 /// of eigenvalues skip the other parameters (their derivatives are exactly
-/// zero). The tests check it against dual-number assembly.
+/// zero). The tests check it against dual-number assembly. With
+/// `[[feedback]]` loops `B` and `C` reach the closed-loop `A`: then every
+/// parameter may (see [`crate::evaluate::Design`]).
 pub fn enters_state_matrix(path: ParamPath) -> bool {
     !matches!(
         path,
@@ -225,6 +238,10 @@ pub fn state_matrix<T: Scalar>(
     veh: &Vehicle<T>,
     kind: ModelKind,
 ) -> Result<DMatrix<T>, ModelError> {
+    if !veh.feedback.is_empty() {
+        // the closed loop needs B, C and D too
+        return Ok(assemble(veh, kind)?.a);
+    }
     let d = dims(veh);
     match kind {
         ModelKind::Rigid => {
@@ -380,12 +397,16 @@ pub fn residualize<T: Scalar>(
 }
 
 /// Build one model of a vehicle.
+///
+/// With `[[feedback]]` loops the model is their closed loop
+/// ([`super::feedback::close_loop`]; open loop: gains 0).
 pub fn assemble<T: Scalar>(veh: &Vehicle<T>, kind: ModelKind) -> Result<StateSpace<T>, ModelError> {
-    match kind {
-        ModelKind::Rigid => Ok(rigid(veh)),
-        ModelKind::Elastic => Ok(elastic(veh)),
-        ModelKind::Sea => residualize(veh, &elastic(veh)),
-    }
+    let open = match kind {
+        ModelKind::Rigid => rigid(veh),
+        ModelKind::Elastic => elastic(veh),
+        ModelKind::Sea => residualize(veh, &elastic(veh))?,
+    };
+    super::feedback::close_loop(veh, open)
 }
 
 /// Smallest singular value of `m` relative to `scale` (or to its largest

@@ -11,11 +11,13 @@
 
 pub mod assemble;
 pub mod derivatives;
+pub mod feedback;
 
 pub use assemble::{
     assemble, elastic, enters_state_matrix, residualize, rigid, state_matrix, ModelError,
 };
 pub use derivatives::{sea_derivatives, NondimDerivatives};
+pub use feedback::close_loop;
 
 use crate::Scalar;
 use nalgebra::DMatrix;

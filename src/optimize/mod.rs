@@ -33,6 +33,8 @@ pub mod design_problem;
 mod driver;
 pub mod kkt;
 pub mod least_squares;
+pub mod linear;
+pub mod placement;
 pub mod problem;
 pub(crate) mod qp;
 pub mod solution;
@@ -45,6 +47,8 @@ pub use checkpoint::JsonCheckpoint;
 pub use design_problem::{DesignObjective, DesignProblem, OutputConstraint, PhysicalPoint};
 pub use driver::{minimize_sqp, sqp_solution, CheckpointOptions, SqpObserver, SqpOptions};
 pub use kkt::KktResidual;
+pub use linear::{LinearConstraint, LinearlyConstrained};
+pub use placement::{flap_layout_constraints, placement_problem, FlapLayoutRules, PlacementSpec};
 pub use least_squares::{
     fit_statistics, least_squares, FitStatistics, LeastSquaresOptions, LeastSquaresProblem,
     LeastSquaresSolution, ResidualReport,

@@ -72,6 +72,8 @@ struct FileVehicle {
     #[serde(default)]
     modes: Vec<FileMode>,
     geometry: Option<FileGeometry>,
+    #[serde(default)]
+    feedback: Vec<super::feedback::FileFeedback>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -225,6 +227,10 @@ const GEOMETRY: Section = Section {
         ("flaps", &FLAP),
     ],
 };
+const FEEDBACK: Section = Section {
+    keys: &["output", "controls", "blend", "gain"],
+    children: &[],
+};
 pub(crate) const VEHICLE: Section = Section {
     keys: &[
         "name",
@@ -238,8 +244,10 @@ pub(crate) const VEHICLE: Section = Section {
         "controls",
         "modes",
         "geometry",
+        "feedback",
     ],
     children: &[
+        ("feedback", &FEEDBACK),
         ("reference", &REFERENCE),
         ("mass", &MASS),
         ("flight", &FLIGHT),
@@ -598,6 +606,13 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
         (Some(g), Some(s)) => Some(g.build(file, s)?),
         _ => None,
     };
+    let names: Vec<String> = controls.iter().map(|c| c.name.clone()).collect();
+    let feedback = raw
+        .feedback
+        .into_iter()
+        .enumerate()
+        .map(|(l, f)| f.build(file, l, &names))
+        .collect::<Result<Vec<_>, _>>()?;
     let v = Vehicle {
         name: raw.name.unwrap_or_else(|| "aircraft".into()),
         units: raw.units,
@@ -619,6 +634,7 @@ fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
         controls,
         modes,
         geometry,
+        feedback,
     };
     validate(&v).map_err(|(path, message)| err(&path, message))?;
     if let Some(g) = &v.geometry {

@@ -7,6 +7,7 @@
 //! reports, design variables and dual seeding all go through it.
 
 pub mod atmosphere;
+pub mod feedback;
 pub mod file;
 mod file_geometry;
 pub mod geometry;
@@ -15,6 +16,7 @@ pub mod plausible;
 pub mod units;
 pub mod write;
 
+pub use feedback::Feedback;
 pub use file::{load, parse, FileFormat, InputError};
 pub use geometry::{
     AeroMethod, DerivativeSource, Flap, FlapChord, Geometry, ModeShape, Panels, Section,
@@ -128,6 +130,9 @@ pub struct Vehicle<T> {
     pub modes: Vec<Mode<T>>,
     /// Planform, flap layout and lattice (`[geometry]`), if the file has one.
     pub geometry: Option<Geometry<T>>,
+    /// Static output feedback loops (`[[feedback]]`): when present, every
+    /// model is the closed loop ([`crate::model::feedback`]).
+    pub feedback: Vec<Feedback<T>>,
 }
 
 /// Where a registry parameter lives in a [`Vehicle`]; displays as its
@@ -149,6 +154,10 @@ pub enum ParamPath {
     Flap(usize, &'static str),
     /// `modes[i].shape.<field>[k]` (`x_axis`, `plunge`, `twist`).
     Shape(usize, &'static str, usize),
+    /// `feedback[l].<field>` (`gain`).
+    Feedback(usize, &'static str),
+    /// `feedback[l].<field>[k]` (`blend`).
+    FeedbackEntry(usize, &'static str, usize),
 }
 
 impl std::fmt::Display for ParamPath {
@@ -161,6 +170,8 @@ impl std::fmt::Display for ParamPath {
             ParamPath::Section(k, field) => write!(f, "geometry.sections[{k}].{field}"),
             ParamPath::Flap(k, field) => write!(f, "geometry.flaps[{k}].{field}"),
             ParamPath::Shape(i, field, k) => write!(f, "modes[{i}].shape.{field}[{k}]"),
+            ParamPath::Feedback(l, field) => write!(f, "feedback[{l}].{field}"),
+            ParamPath::FeedbackEntry(l, field, k) => write!(f, "feedback[{l}].{field}[{k}]"),
         }
     }
 }
@@ -215,6 +226,11 @@ impl ParamPath {
                 index(&mut s, k);
                 s.push(']');
             }
+            ParamPath::Feedback(..) | ParamPath::FeedbackEntry(..) => {
+                use std::fmt::Write;
+                // cannot fail: writing to a String
+                let _ = write!(s, "{self}");
+            }
         }
         s
     }
@@ -259,6 +275,13 @@ impl PartialEq<&str> for ParamPath {
             ParamPath::Shape(i, f, k) => {
                 index(name, "modes", i)
                     .and_then(|r| r.strip_prefix(".shape."))
+                    .and_then(|r| index(r, f, k))
+                    == Some("")
+            }
+            ParamPath::Feedback(l, f) => field(index(name, "feedback", l), f),
+            ParamPath::FeedbackEntry(l, f, k) => {
+                index(name, "feedback", l)
+                    .and_then(|r| r.strip_prefix('.'))
                     .and_then(|r| index(r, f, k))
                     == Some("")
             }
@@ -464,6 +487,23 @@ impl<T: Clone> Vehicle<T> {
                 })
                 .collect(),
         });
+        let feedback = self
+            .feedback
+            .iter()
+            .enumerate()
+            .map(|(l, fb)| Feedback {
+                output: fb.output.clone(),
+                controls: fb.controls.clone(),
+                control_names: fb.control_names.clone(),
+                blend: fb
+                    .blend
+                    .iter()
+                    .enumerate()
+                    .map(|(k, b)| f(ParamPath::FeedbackEntry(l, "blend", k), b))
+                    .collect(),
+                gain: f(ParamPath::Feedback(l, "gain"), &fb.gain),
+            })
+            .collect();
         Vehicle {
             name: self.name.clone(),
             units: self.units,
@@ -475,6 +515,7 @@ impl<T: Clone> Vehicle<T> {
             controls,
             modes,
             geometry,
+            feedback,
         }
     }
 
@@ -676,6 +717,7 @@ pub fn param_unit(name: &str, units: Units, rates: RateConvention) -> String {
             "per rad".into()
         }
         "CL_eta" | "CM_eta" | "CQ_eta" => "per unit eta".into(),
+        "gain" => "rad per unit of the output".into(),
         _ => "-".into(),
     }
 }

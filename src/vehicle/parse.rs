@@ -38,6 +38,7 @@ pub(crate) fn nearest<'a>(key: &str, valid: &[&'a str]) -> Option<&'a str> {
 const ARRAY_TABLES: &[&str] = &[
     "controls",
     "modes",
+    "feedback",
     "sections",
     "flaps",
     "paper",

@@ -128,5 +128,16 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
             );
         }
     }
+    for f in &v.feedback {
+        let names: Vec<String> = f.control_names.iter().map(|c| q(c)).collect();
+        let _ = writeln!(
+            s,
+            "[[feedback]]\noutput = {}\ncontrols = [{}]\nblend = {}\ngain = {:?}\n",
+            q(&f.output),
+            names.join(", "),
+            list(&f.blend),
+            f.gain
+        );
+    }
     s
 }
