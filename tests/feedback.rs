@@ -9,7 +9,10 @@ use flexdyn::vehicle::Vehicle;
 use nalgebra::DMatrix;
 use num_complex::Complex;
 
-const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/maewing2_feedback.toml");
+const FILE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/studies/maewing2_feedback.toml"
+);
 
 fn vehicle(gain: f64, blend: [f64; 2]) -> Vehicle<f64> {
     let mut v = flexdyn::vehicle::load(FILE).unwrap();
@@ -64,8 +67,15 @@ fn closed_loop_poles_are_eigenvalues_of_a_plus_bkc() {
             }
             // and the loop changes the poles (it is not a no-op)
             let e0 = sorted_eigs(&m.a);
-            let moved = e0.iter().zip(&eg).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
-            assert!(moved > 1e-6 * rho, "{output} {kind:?}: the loop did not move the poles");
+            let moved = e0
+                .iter()
+                .zip(&eg)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(
+                moved > 1e-6 * rho,
+                "{output} {kind:?}: the loop did not move the poles"
+            );
             if kind == ModelKind::Sea && output == "theta_cb" {
                 assert!(m.d[(o, 3)] != 0.0, "this case exercises D != 0");
             }
@@ -125,7 +135,11 @@ fn closed_loop_gradients_match_finite_differences() {
 fn bad_feedback_sections_are_typed_errors() {
     let text = std::fs::read_to_string(FILE).unwrap();
     for (from, to, want) in [
-        ("output = \"q_cb\"", "output = \"q_cbb\"", "feedback[0].output"),
+        (
+            "output = \"q_cb\"",
+            "output = \"q_cbb\"",
+            "feedback[0].output",
+        ),
         ("\"delta_5\"]", "\"delta_6\"]", "feedback[0].controls[1]"),
         ("blend = [1.0, 1.0]", "blend = [1.0]", "feedback[0].blend"),
         ("gain = 0.0", "gain = 0.0\ngian = 1.0", "gian"),
@@ -153,4 +167,102 @@ fn feedback_parameters_are_registry_parameters_and_round_trip() {
     let text = flexdyn::vehicle::write::to_toml(&v, "round trip");
     let w = flexdyn::vehicle::parse("w.toml", &text, None).unwrap();
     assert_eq!(w.feedback, v.feedback);
+}
+
+/// The feedback study: minimize `||K||_F^2 = gain^2 (1 + b^2)` over the gain
+/// and the blend weight `b` of the `q_cb -> delta_4 + b delta_5` loop,
+/// subject to the closed loop's KS damping margin over 40..100 kt. Gradients
+/// against finite differences at the start; the optimum against an
+/// exhaustive grid over (gain, b) and a finer grid around it.
+#[test]
+fn minimum_effort_loop_with_ks_margin_matches_grid_search() {
+    use flexdyn::optimize::{
+        check_derivatives_fd, minimize_sqp, DesignObjective, DesignProblem, EffortProblem,
+        OutputConstraint, SqpOptions, Status,
+    };
+    const KS: &str = "ks_damping(zeta_min=0.005,rho=400,points=41)";
+    let v = vehicle(0.0, [1.0, 1.0]);
+    let mut d = Design::new(v.clone());
+    d.add("feedback[0].gain", -0.012, 0.0, Some(0.01)).unwrap();
+    d.add("feedback[0].blend[1]", 0.0, 3.0, Some(1.0)).unwrap();
+    let ks: Output = KS.parse().unwrap();
+    let cons = vec![OutputConstraint {
+        output: ks.clone(),
+        range: Some("40kt..100kt".into()),
+        lower: f64::NEG_INFINITY,
+        upper: 0.0,
+    }];
+    let inner =
+        DesignProblem::new(d, ModelKind::Elastic, DesignObjective::Minimize(ks), cons).unwrap();
+    let p = EffortProblem::new(inner).unwrap();
+    // FD check away from gain 0 (where the effort's blend gradient is 0):
+    // KS is a smooth aggregate with exact first-order eigenvalue lifts;
+    // 1e-5 relative covers the FD truncation at the default step.
+    let zc = [-0.5, 1.2];
+    let chk = check_derivatives_fd(&p, &zc, None).unwrap();
+    for f in &chk.functions {
+        assert!(f.max_relative_error < 1e-5, "{chk:?}");
+    }
+    let sol = minimize_sqp(&p, &p.inner().z0(), &SqpOptions::default(), vec![]).unwrap();
+    assert_eq!(sol.status, Status::Converged, "{}", sol.message);
+    let x = p.inner().to_physical(&sol.x);
+    let effort = |g: f64, b: f64| g * g * (1.0 + b * b);
+    // KS of the closed loop by a fresh evaluation (not the adapter)
+    let ks_at = |g: f64, b: f64| {
+        let w = vehicle(g, [1.0, b]);
+        let req = Request::new(ModelKind::Elastic, Output::parse_list(KS).unwrap())
+            .with_range("40kt..100kt", &w)
+            .unwrap();
+        evaluate(&Design::new(w), &req).unwrap().value(0).unwrap()
+    };
+    let e_opt = effort(x[0], x[1]);
+    // the margin is what costs effort: active at the optimum (SQP
+    // feasibility 1e-6 on a bound of 0: absolute in KS)
+    let k_opt = ks_at(x[0], x[1]);
+    assert!(k_opt <= 1e-6 && k_opt > -1e-4, "KS at optimum {k_opt}");
+    let grid = |g0: f64, g1: f64, b0: f64, b1: f64, n: usize| {
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        for i in 0..n {
+            for j in 0..n {
+                let g = g0 + (g1 - g0) * i as f64 / (n - 1) as f64;
+                let b = b0 + (b1 - b0) * j as f64 / (n - 1) as f64;
+                let e = effort(g, b);
+                if e < best.0 && ks_at(g, b) <= 0.0 {
+                    best = (e, g, b);
+                }
+            }
+        }
+        best
+    };
+    // coarse grid: gain step 3e-4, b step 0.1
+    let (eg, gg, bg) = grid(-0.012, 0.0, 0.0, 3.0, 41);
+    assert!(eg.is_finite());
+    assert!(
+        eg >= e_opt * (1.0 - 1e-6),
+        "grid {eg} at ({gg}, {bg}) beats SQP {e_opt} at {x:?}"
+    );
+    // ... and resolves it to its spacing: effort ~ gain^2, a gain step of
+    // 3e-4 at gain ~4e-3 is 15 % in effort. (The effort is nearly flat
+    // along the KS boundary in b, so the grid's b is not compared.)
+    assert!(
+        eg <= e_opt * 1.2,
+        "grid {eg} at ({gg}, {bg}) vs SQP {e_opt} at {x:?}"
+    );
+    // fine grid around the optimum: nothing feasible is cheaper by more than
+    // the SQP's feasibility slack (1e-6 in KS times dE/dKS ~ 1e-3 relative)
+    let (ef, gf, bf) = grid(
+        x[0] - 6e-4,
+        (x[0] + 6e-4).min(0.0),
+        x[1] - 0.2,
+        x[1] + 0.2,
+        31,
+    );
+    assert!(
+        ef >= e_opt * (1.0 - 1e-3),
+        "fine grid {ef} at ({gf}, {bf}) beats SQP {e_opt}"
+    );
+    eprintln!(
+        "min effort: gain {:.6}, b {:.4}, ||K||^2 {e_opt:.3e}, {} iterations; grid {eg:.3e} at ({gg:.5}, {bg:.2})",
+        x[0], x[1], sol.iterations
+    );
 }

@@ -161,7 +161,10 @@ fn solve_and_verify(case: &Case, lo: f64, hi: f64) -> (f64, f64, [f64; 2]) {
     if let Some((_, ub)) = case.bound {
         assert!(g_opt <= ub * (1.0 + 1e-6), "bound {g_opt} > {ub}");
     }
-    let f0 = case.eval(&v, p.inner().x0()[0], p.inner().x0()[1]).unwrap().0;
+    let f0 = case
+        .eval(&v, p.inner().x0()[0], p.inner().x0()[1])
+        .unwrap()
+        .0;
 
     // Exhaustive grid over the two edges (h = (hi - lo) / 40 ~ 0.03 ft):
     // no feasible grid point beats the optimum (1e-9 relative: the grid
@@ -170,16 +173,25 @@ fn solve_and_verify(case: &Case, lo: f64, hi: f64) -> (f64, f64, [f64; 2]) {
     let (fg, gi, go) = case.grid(&v, (lo, hi), (lo, hi), n);
     let h = (hi - lo) / (n - 1) as f64;
     assert!(fg.is_finite(), "no feasible grid point");
-    assert!(fg <= f_opt * (1.0 + 1e-9), "grid {fg} at ({gi}, {go}) beats SQP {f_opt} at ({yi}, {yo})");
+    assert!(
+        fg <= f_opt * (1.0 + 1e-9),
+        "grid {fg} at ({gi}, {go}) beats SQP {f_opt} at ({yi}, {yo})"
+    );
     // ... and the grid's best lies within two cells of the optimum (the
     // optimum is unique; the grid resolves it to its spacing).
-    assert!((gi - yi).abs() <= 2.0 * h && (go - yo).abs() <= 2.0 * h, "grid best ({gi}, {go}), SQP ({yi}, {yo})");
+    assert!(
+        (gi - yi).abs() <= 2.0 * h && (go - yo).abs() <= 2.0 * h,
+        "grid best ({gi}, {go}), SQP ({yi}, {yo})"
+    );
     // Finer grid around the optimum (cells of h / 10): none better by more
     // than 1e-7 relative (the feasible set's boundary is approached from
     // inside; the objective's slope times the SQP's 1e-6 tolerance).
     let w = 2.0 * h;
     let (ff, fi, fo) = case.grid(&v, (yi - w, yi + w), (yo - w, yo + w), 41);
-    assert!(ff <= f_opt * (1.0 + 1e-7), "fine grid {ff} at ({fi}, {fo}) beats SQP {f_opt} at ({yi}, {yo})");
+    assert!(
+        ff <= f_opt * (1.0 + 1e-7),
+        "fine grid {ff} at ({fi}, {fo}) beats SQP {f_opt} at ({yi}, {yo})"
+    );
     eprintln!(
         "flap {}: maximize {} from {f0:.4} to {f_opt:.4} at y_in = {yi:.4}, y_out = {yo:.4} \
          ({} iterations, kkt {:.1e}); grid best {fg:.4} at ({gi:.3}, {go:.3})",

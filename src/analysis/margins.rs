@@ -65,11 +65,13 @@ fn opened(
     let mut open = veh.clone();
     open.feedback[l].gain = 0.0;
     let m = assemble(&open, kind)?;
-    let o = m.output_index(&fb.output).ok_or_else(|| AnalysisError::UnknownName {
-        what: "output",
-        name: fb.output.clone(),
-        expected: format!("one of {}", m.outputs.join(", ")),
-    })?;
+    let o = m
+        .output_index(&fb.output)
+        .ok_or_else(|| AnalysisError::UnknownName {
+            what: "output",
+            name: fb.output.clone(),
+            expected: format!("one of {}", m.outputs.join(", ")),
+        })?;
     let mut b = DVector::zeros(m.b.ncols());
     for (&j, w) in fb.controls.iter().zip(&fb.blend) {
         b[j] += *w;
@@ -77,7 +79,13 @@ fn opened(
     Ok((m, b, o, gain))
 }
 
-fn return_ratio(m: &StateSpace<f64>, b: &DVector<f64>, o: usize, gain: f64, w: f64) -> Complex<f64> {
+fn return_ratio(
+    m: &StateSpace<f64>,
+    b: &DVector<f64>,
+    o: usize,
+    gain: f64,
+    w: f64,
+) -> Complex<f64> {
     let n = m.n_states();
     let bb = (&m.b * b).map(|x| Complex::new(x, 0.0));
     let a = DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, w)

@@ -22,7 +22,9 @@ pub enum ModelError {
     SingularResidualization { rcond: f64, speed: f64 },
     #[error("the SEA model needs at least one elastic mode")]
     NoModes,
-    #[error("feedback[{index}].output: the model has no output `{output}` (its outputs: {available})")]
+    #[error(
+        "feedback[{index}].output: the model has no output `{output}` (its outputs: {available})"
+    )]
     FeedbackOutput {
         index: usize,
         output: String,

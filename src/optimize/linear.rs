@@ -115,7 +115,8 @@ impl LinearlyConstrained {
                 }
             }
             if !any {
-                if fixed < c.lower - 1e-12 * c.lower.abs() || fixed > c.upper + 1e-12 * c.upper.abs()
+                if fixed < c.lower - 1e-12 * c.lower.abs()
+                    || fixed > c.upper + 1e-12 * c.upper.abs()
                 {
                     return Err(AnalysisError::InvalidArgument(format!(
                         "linear constraint `{}` involves no design variable and the design \

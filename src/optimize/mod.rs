@@ -31,6 +31,7 @@ pub mod check;
 pub mod checkpoint;
 pub mod design_problem;
 mod driver;
+pub mod effort;
 pub mod kkt;
 pub mod least_squares;
 pub mod linear;
@@ -46,13 +47,14 @@ pub use check::{check_derivatives_fd, DerivativeCheck, FunctionCheck};
 pub use checkpoint::JsonCheckpoint;
 pub use design_problem::{DesignObjective, DesignProblem, OutputConstraint, PhysicalPoint};
 pub use driver::{minimize_sqp, sqp_solution, CheckpointOptions, SqpObserver, SqpOptions};
+pub use effort::EffortProblem;
 pub use kkt::KktResidual;
-pub use linear::{LinearConstraint, LinearlyConstrained};
-pub use placement::{flap_layout_constraints, placement_problem, FlapLayoutRules, PlacementSpec};
 pub use least_squares::{
     fit_statistics, least_squares, FitStatistics, LeastSquaresOptions, LeastSquaresProblem,
     LeastSquaresSolution, ResidualReport,
 };
+pub use linear::{LinearConstraint, LinearlyConstrained};
+pub use placement::{flap_layout_constraints, placement_problem, FlapLayoutRules, PlacementSpec};
 pub use problem::{
     Constraint, Derivatives, EvalError, NlpProblem, OptimizeError, Values, Variable,
 };

@@ -60,6 +60,17 @@ pub fn flap_layout_constraints(
     v: &Vehicle<f64>,
     rules: &FlapLayoutRules,
 ) -> Result<Vec<LinearConstraint>, AnalysisError> {
+    layout_constraints(v, rules, &|_| true)
+}
+
+/// [`flap_layout_constraints`] for the flaps `moving` selects: their
+/// sizes, the gaps next to them, root and tip when they are the end flaps
+/// (the other flaps keep the file layout, which need not follow the rules).
+fn layout_constraints(
+    v: &Vehicle<f64>,
+    rules: &FlapLayoutRules,
+    moving: &dyn Fn(usize) -> bool,
+) -> Result<Vec<LinearConstraint>, AnalysisError> {
     let bad = |m: String| Err(AnalysisError::InvalidArgument(m));
     let Some(g) = &v.geometry else {
         return bad("flap placement needs a [geometry] section with [[geometry.flaps]]".into());
@@ -97,7 +108,7 @@ pub fn flap_layout_constraints(
     let mut order: Vec<usize> = (0..g.flaps.len()).collect();
     order.sort_by(|&a, &b| g.flaps[a].y_in.total_cmp(&g.flaps[b].y_in));
     let mut out = Vec::new();
-    for &k in &order {
+    for &k in order.iter().filter(|&&k| moving(k)) {
         out.push(LinearConstraint {
             name: format!("size geometry.flaps[{k}]"),
             terms: vec![(edge(k, "y_out"), 1.0), (edge(k, "y_in"), -1.0)],
@@ -105,7 +116,7 @@ pub fn flap_layout_constraints(
             upper: rules.max_size.unwrap_or(f64::INFINITY),
         });
     }
-    for w in order.windows(2) {
+    for w in order.windows(2).filter(|w| moving(w[0]) || moving(w[1])) {
         let (a, b) = (w[0], w[1]);
         out.push(LinearConstraint::at_least(
             format!("gap geometry.flaps[{a}]..[{b}]"),
@@ -113,12 +124,14 @@ pub fn flap_layout_constraints(
             rules.gap,
         ));
     }
-    if let (Some(&first), Some(&last)) = (order.first(), order.last()) {
+    if let Some(&first) = order.first().filter(|&&k| moving(k)) {
         out.push(LinearConstraint::at_least(
             "root",
             vec![(edge(first, "y_in"), 1.0)],
             rules.inboard_limit,
         ));
+    }
+    if let Some(&last) = order.last().filter(|&&k| moving(k)) {
         out.push(LinearConstraint::at_most(
             "tip",
             vec![(edge(last, "y_out"), 1.0)],
@@ -143,12 +156,14 @@ pub struct PlacementSpec {
 
 /// The placement problem over the evaluation path: a [`DesignProblem`]
 /// with the flap edges as variables and the layout constraints of
-/// [`flap_layout_constraints`] appended.
+/// [`flap_layout_constraints`] appended for the moving flaps (their sizes,
+/// the gaps next to them, root or tip when they are the end flaps).
 pub fn placement_problem(
     v: Vehicle<f64>,
     spec: &PlacementSpec,
 ) -> Result<LinearlyConstrained, AnalysisError> {
-    let layout = flap_layout_constraints(&v, &spec.rules)?;
+    // the rules bind the moving flaps only
+    let layout = layout_constraints(&v, &spec.rules, &|k| spec.flaps.contains(&k))?;
     let semi = v
         .geometry
         .as_ref()
