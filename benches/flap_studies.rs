@@ -28,6 +28,7 @@ fn bench(c: &mut Criterion) {
             range: None,
             lower: f64::NEG_INFINITY,
             upper: 20.0,
+            at: None,
         }],
         rules: FlapLayoutRules {
             gap: 0.05,
@@ -51,6 +52,7 @@ fn bench(c: &mut Criterion) {
         range: Some("40kt..100kt".into()),
         lower: f64::NEG_INFINITY,
         upper: 0.0,
+        at: None,
     }];
     let inner = DesignProblem::new(d, ModelKind::Elastic, DesignObjective::Minimize(ks), cons)
         .expect("valid problem");
@@ -59,7 +61,7 @@ fn bench(c: &mut Criterion) {
     let opts = SqpOptions::default();
     let mut g = c.benchmark_group("flap_studies");
     g.sample_size(10);
-    let z0 = placement.inner().z0();
+    let z0 = placement.z0();
     let s = minimize_sqp(&placement, &z0, &opts, vec![]).expect("solves");
     assert_eq!(s.status, Status::Converged, "{}", s.message);
     eprintln!(

@@ -86,6 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         range: None,
                         lower: f64::NEG_INFINITY,
                         upper: *ub,
+                        at: None,
                     })
                 })
                 .collect::<Result<Vec<_>, flexdyn::analysis::AnalysisError>>()?,
@@ -93,9 +94,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let p = placement_problem(v.clone(), &spec)?;
         let t = std::time::Instant::now();
-        let sol = minimize_sqp(&p, &p.inner().z0(), &SqpOptions::default(), vec![])?;
+        let sol = minimize_sqp(&p, &p.z0(), &SqpOptions::default(), vec![])?;
         let elapsed = t.elapsed();
-        let x = p.inner().to_physical(&sol.x);
+        let x = p.to_physical(&sol.x);
         let ctl = format!("delta_{}", c.flap + 1);
         let modes = [
             "short_period",
@@ -118,9 +119,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             d.set_values(xs)?;
             Ok(evaluate(&d, &Request::new(ModelKind::Elastic, outs.clone()))?.values()?)
         };
-        let before = residues(p.inner().x0())?;
+        let before = residues(p.x0())?;
         let after = residues(&x)?;
-        let x0 = p.inner().x0();
+        let x0 = p.x0();
         let _ = writeln!(md, "## {}\n", c.title);
         let _ = writeln!(
             md,

@@ -43,6 +43,7 @@ fn problem(
         range: Some(range.into()),
         lower: f64::NEG_INFINITY,
         upper: 0.0,
+        at: None,
     }];
     // the inner objective (ignored) shares the constraint's sweep
     let p = DesignProblem::new(d, ModelKind::Elastic, DesignObjective::Minimize(ks), cons)?;

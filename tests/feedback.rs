@@ -191,6 +191,7 @@ fn minimum_effort_loop_with_ks_margin_matches_grid_search() {
         range: Some("40kt..100kt".into()),
         lower: f64::NEG_INFINITY,
         upper: 0.0,
+        at: None,
     }];
     let inner =
         DesignProblem::new(d, ModelKind::Elastic, DesignObjective::Minimize(ks), cons).unwrap();

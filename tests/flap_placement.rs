@@ -9,7 +9,7 @@ use flexdyn::evaluate::{evaluate, Design, Output, Request};
 use flexdyn::model::ModelKind;
 use flexdyn::optimize::{
     check_derivatives_fd, minimize_sqp, placement_problem, DesignObjective, FlapLayoutRules,
-    LinearlyConstrained, NlpProblem, OutputConstraint, PlacementSpec, SqpOptions, Status,
+    NlpProblem, OutputConstraint, PlacementSpec, SqpOptions, Status,
 };
 use flexdyn::vehicle::Vehicle;
 
@@ -44,6 +44,7 @@ impl Case {
                     range: None,
                     lower: f64::NEG_INFINITY,
                     upper: *ub,
+                    at: None,
                 })
                 .collect(),
             rules: self.rules,
@@ -132,8 +133,8 @@ impl Case {
 /// Returns (start objective, optimum objective, optimum edges).
 fn solve_and_verify(case: &Case, lo: f64, hi: f64) -> (f64, f64, [f64; 2]) {
     let v = geri();
-    let p: LinearlyConstrained = placement_problem(v.clone(), &case.spec()).unwrap();
-    let z0 = p.inner().z0();
+    let p = placement_problem(v.clone(), &case.spec()).unwrap();
+    let z0 = p.z0();
     // Exact residue gradients w.r.t. the flap edges (aero layer in duals)
     // against central differences of the scaled problem: 1e-5 relative
     // (the lattice is smooth in the edges away from panel boundaries; FD
@@ -147,7 +148,7 @@ fn solve_and_verify(case: &Case, lo: f64, hi: f64) -> (f64, f64, [f64; 2]) {
     }
     let sol = minimize_sqp(&p, &z0, &SqpOptions::default(), vec![]).unwrap();
     assert_eq!(sol.status, Status::Converged, "{}", sol.message);
-    let x = p.inner().to_physical(&sol.x);
+    let x = p.to_physical(&sol.x);
     let (yi, yo) = (x[0], x[1]);
     // Independent re-evaluation: the layout rules written out by hand and
     // the residue bound hold at the optimum (SQP feasibility tolerance 1e-6
@@ -161,10 +162,7 @@ fn solve_and_verify(case: &Case, lo: f64, hi: f64) -> (f64, f64, [f64; 2]) {
     if let Some((_, ub)) = case.bound {
         assert!(g_opt <= ub * (1.0 + 1e-6), "bound {g_opt} > {ub}");
     }
-    let f0 = case
-        .eval(&v, p.inner().x0()[0], p.inner().x0()[1])
-        .unwrap()
-        .0;
+    let f0 = case.eval(&v, p.x0()[0], p.x0()[1]).unwrap().0;
 
     // Exhaustive grid over the two edges (h = (hi - lo) / 40 ~ 0.03 ft):
     // no feasible grid point beats the optimum (1e-9 relative: the grid

@@ -35,7 +35,6 @@ mod driver;
 pub mod effort;
 pub mod kkt;
 pub mod least_squares;
-pub mod linear;
 pub mod placement;
 pub mod problem;
 pub(crate) mod qp;
@@ -57,8 +56,9 @@ pub use least_squares::{
     fit_statistics, least_squares, FitStatistics, LeastSquaresOptions, LeastSquaresProblem,
     LeastSquaresSolution, ResidualReport,
 };
-pub use linear::{LinearConstraint, LinearlyConstrained};
-pub use placement::{flap_layout_constraints, placement_problem, FlapLayoutRules, PlacementSpec};
+pub use placement::{
+    flap_layout_constraints, placement_problem, FlapLayoutRules, LayoutConstraint, PlacementSpec,
+};
 pub use problem::{
     Constraint, Derivatives, EvalError, NlpProblem, OptimizeError, Values, Variable,
 };

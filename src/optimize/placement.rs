@@ -1,13 +1,13 @@
 //! Flap placement (issue 14 part 2): the linear constraints that keep a
 //! flap layout physical when its edges `geometry.flaps[k].y_in / .y_out`
 //! are design variables: flaps ordered along the span and apart by a gap,
-//! inside the span, and at least a minimum size. Used with
-//! [`LinearlyConstrained`](super::linear::LinearlyConstrained) over a
-//! [`DesignProblem`](super::DesignProblem) whose objective and constraints
-//! are residues of the paper's Eq. 46 (`residue(q_cb,delta_3,short_period)`).
+//! inside the span, and at least a minimum size. [`placement_problem`]
+//! turns them into linear constraints of a
+//! [`DesignProblem`](super::DesignProblem)
+//! ([`DesignProblem::with_linear`]) whose objective and constraints are
+//! residues of the paper's Eq. 46 (`residue(q_cb,delta_3,short_period)`).
 
-use super::design_problem::{DesignObjective, DesignProblem, OutputConstraint};
-use super::linear::{LinearConstraint, LinearlyConstrained};
+use super::design_problem::{DesignObjective, DesignProblem, LinearConstraint, OutputConstraint};
 use crate::analysis::AnalysisError;
 use crate::evaluate::Design;
 use crate::model::ModelKind;
@@ -41,6 +41,41 @@ impl Default for FlapLayoutRules {
     }
 }
 
+/// One layout rule as a linear constraint over registry parameters
+/// (flap edges, moving or not): `lower <= sum coef * param <= upper`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayoutConstraint {
+    /// `size geometry.flaps[3]`, `gap geometry.flaps[2]..[3]`, `root`, `tip`.
+    pub name: String,
+    pub terms: Vec<(String, f64)>,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+impl LayoutConstraint {
+    fn new(name: impl Into<String>, terms: Vec<(String, f64)>, lower: f64, upper: f64) -> Self {
+        LayoutConstraint {
+            name: name.into(),
+            terms,
+            lower,
+            upper,
+        }
+    }
+    /// `sum coef * param` at a vehicle.
+    pub fn value(&self, v: &Vehicle<f64>) -> Result<f64, AnalysisError> {
+        let mut s = 0.0;
+        for (name, a) in &self.terms {
+            let x = v.param(name).ok_or_else(|| AnalysisError::UnknownName {
+                what: "parameter",
+                name: name.clone(),
+                expected: format!("a registry parameter (layout rule `{}`)", self.name),
+            })?;
+            s += a * x;
+        }
+        Ok(s)
+    }
+}
+
 fn edge(k: usize, e: &str) -> String {
     format!("geometry.flaps[{k}].{e}")
 }
@@ -54,12 +89,11 @@ fn edge(k: usize, e: &str) -> String {
 /// - `tip`: `y_out <= outboard_limit` (semi-span) for the outermost flap.
 ///
 /// Edges that are not design variables enter as constants
-/// ([`LinearlyConstrained`](super::linear::LinearlyConstrained) folds them
-/// into the bounds).
+/// ([`placement_problem`] folds them into the bounds).
 pub fn flap_layout_constraints(
     v: &Vehicle<f64>,
     rules: &FlapLayoutRules,
-) -> Result<Vec<LinearConstraint>, AnalysisError> {
+) -> Result<Vec<LayoutConstraint>, AnalysisError> {
     layout_constraints(v, rules, &|_| true)
 }
 
@@ -70,7 +104,7 @@ fn layout_constraints(
     v: &Vehicle<f64>,
     rules: &FlapLayoutRules,
     moving: &dyn Fn(usize) -> bool,
-) -> Result<Vec<LinearConstraint>, AnalysisError> {
+) -> Result<Vec<LayoutConstraint>, AnalysisError> {
     let bad = |m: String| Err(AnalysisError::InvalidArgument(m));
     let Some(g) = &v.geometry else {
         return bad("flap placement needs a [geometry] section with [[geometry.flaps]]".into());
@@ -109,32 +143,35 @@ fn layout_constraints(
     order.sort_by(|&a, &b| g.flaps[a].y_in.total_cmp(&g.flaps[b].y_in));
     let mut out = Vec::new();
     for &k in order.iter().filter(|&&k| moving(k)) {
-        out.push(LinearConstraint {
-            name: format!("size geometry.flaps[{k}]"),
-            terms: vec![(edge(k, "y_out"), 1.0), (edge(k, "y_in"), -1.0)],
-            lower: rules.min_size,
-            upper: rules.max_size.unwrap_or(f64::INFINITY),
-        });
+        out.push(LayoutConstraint::new(
+            format!("size geometry.flaps[{k}]"),
+            vec![(edge(k, "y_out"), 1.0), (edge(k, "y_in"), -1.0)],
+            rules.min_size,
+            rules.max_size.unwrap_or(f64::INFINITY),
+        ));
     }
     for w in order.windows(2).filter(|w| moving(w[0]) || moving(w[1])) {
         let (a, b) = (w[0], w[1]);
-        out.push(LinearConstraint::at_least(
+        out.push(LayoutConstraint::new(
             format!("gap geometry.flaps[{a}]..[{b}]"),
             vec![(edge(b, "y_in"), 1.0), (edge(a, "y_out"), -1.0)],
             rules.gap,
+            f64::INFINITY,
         ));
     }
     if let Some(&first) = order.first().filter(|&&k| moving(k)) {
-        out.push(LinearConstraint::at_least(
+        out.push(LayoutConstraint::new(
             "root",
             vec![(edge(first, "y_in"), 1.0)],
             rules.inboard_limit,
+            f64::INFINITY,
         ));
     }
     if let Some(&last) = order.last().filter(|&&k| moving(k)) {
-        out.push(LinearConstraint::at_most(
+        out.push(LayoutConstraint::new(
             "tip",
             vec![(edge(last, "y_out"), 1.0)],
+            f64::NEG_INFINITY,
             tip,
         ));
     }
@@ -161,7 +198,7 @@ pub struct PlacementSpec {
 pub fn placement_problem(
     v: Vehicle<f64>,
     spec: &PlacementSpec,
-) -> Result<LinearlyConstrained, AnalysisError> {
+) -> Result<DesignProblem, AnalysisError> {
     // the rules bind the moving flaps only
     let layout = layout_constraints(&v, &spec.rules, &|k| spec.flaps.contains(&k))?;
     let semi = v
@@ -176,13 +213,34 @@ pub fn placement_problem(
             d.add(&edge(k, e), spec.rules.inboard_limit, tip, None)?;
         }
     }
-    let p = DesignProblem::new(
+    let names = d.names();
+    // fixed edges (flaps that do not move) are constants: to the bounds
+    let mut linear = Vec::with_capacity(layout.len());
+    for c in &layout {
+        let (mut terms, mut fixed) = (Vec::new(), 0.0);
+        for (name, a) in &c.terms {
+            if names.contains(name) {
+                terms.push((name.clone(), *a));
+            } else {
+                let lc = LayoutConstraint::new(c.name.clone(), vec![(name.clone(), *a)], 0.0, 0.0);
+                fixed += lc.value(d.vehicle())?;
+            }
+        }
+        if !terms.is_empty() {
+            linear.push(LinearConstraint {
+                terms,
+                lower: c.lower - fixed,
+                upper: c.upper - fixed,
+            });
+        }
+    }
+    DesignProblem::new(
         d,
         spec.model,
         spec.objective.clone(),
         spec.constraints.clone(),
-    )?;
-    LinearlyConstrained::new(p, layout)
+    )?
+    .with_linear(linear)
 }
 
 #[cfg(test)]
