@@ -163,8 +163,8 @@ fn calibration_study_is_a_least_squares_minimum() {
     for j in 0..3 {
         assert!(se[j] > 0.0 && se[j].is_finite());
         assert!((c[j][j] - 1.0).abs() < 1e-12);
-        for k in 0..3 {
-            assert!((c[j][k] - c[k][j]).abs() < 1e-12 && c[j][k].abs() <= 1.0 + 1e-12);
+        for (k, row_k) in c.iter().enumerate().take(3) {
+            assert!((c[j][k] - row_k[j]).abs() < 1e-12 && c[j][k].abs() <= 1.0 + 1e-12);
         }
     }
 }

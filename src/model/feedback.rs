@@ -86,7 +86,6 @@ pub fn close_loop<T: Scalar>(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::model::{assemble, ModelKind};
 
     /// The closed loop equals `A + B K C` formed by hand for a `q_cb` loop
