@@ -5,6 +5,7 @@ pub mod flutter;
 pub mod margins;
 pub mod modes;
 pub mod quantity;
+pub mod repeated;
 pub mod residues;
 pub mod response;
 pub mod transfer;
