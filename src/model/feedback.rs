@@ -89,13 +89,13 @@ mod tests {
     use crate::model::{assemble, ModelKind};
 
     /// The closed loop equals `A + B K C` formed by hand for a `q_cb` loop
-    /// on two flaps (D = 0 in the elastic model): exact up to round-off
+    /// on two flaps of mAEWing2 with centerbody slopes (D = 0 in the elastic model): exact up to round-off
     /// (1e-12 of the largest entry).
     #[test]
     fn closed_loop_state_matrix_is_a_plus_bkc() {
         let mut v = crate::vehicle::load(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/studies/maewing2.toml"
+            "/studies/maewing2_calibrated.toml"
         ))
         .unwrap();
         let open = assemble(&v, ModelKind::Elastic).unwrap();
