@@ -32,8 +32,10 @@ pub mod checkpoint;
 pub mod design_problem;
 pub mod design_residuals;
 mod driver;
+pub mod effort;
 pub mod kkt;
 pub mod least_squares;
+pub mod placement;
 pub mod problem;
 pub(crate) mod qp;
 pub mod solution;
@@ -48,10 +50,14 @@ pub use design_problem::{
 };
 pub use design_residuals::DesignResiduals;
 pub use driver::{minimize_sqp, sqp_solution, CheckpointOptions, SqpObserver, SqpOptions};
+pub use effort::EffortProblem;
 pub use kkt::KktResidual;
 pub use least_squares::{
     fit_statistics, least_squares, FitStatistics, LeastSquaresOptions, LeastSquaresProblem,
     LeastSquaresSolution, ResidualReport,
+};
+pub use placement::{
+    flap_layout_constraints, placement_problem, FlapLayoutRules, LayoutConstraint, PlacementSpec,
 };
 pub use problem::{
     Constraint, Derivatives, EvalError, NlpProblem, OptimizeError, Values, Variable,
