@@ -1,8 +1,19 @@
 //! Eigen-decomposition of a real square matrix, with right and left
 //! eigenvectors, normalized so that `W V = I` (the left eigenvectors are the
 //! rows of `V^-1`, paper Eq. 43 `M^-1`).
+//!
+//! Two kernels, chosen by size ([`FAER_CROSSOVER`]): up to it, flexdyn's own
+//! small-matrix kernel (Hessenberg reduction and Francis double-shift QR in
+//! [`super::hqr`], eigenvectors by substitution in [`super::eigvec`]), which
+//! allocates nothing once an [`EigenWorkspace`] has the size; above it,
+//! faer's blocked `evd_real` (multishift QR with aggressive early deflation),
+//! sequential. Both give the same conventions and go through the same checks
+//! and fallback.
 
+use super::eigvec::{schur_vectors, shape_output, VecWork};
+use super::hqr::SchurWork;
 use nalgebra::{Complex, DMatrix, DVector};
+use std::cell::RefCell;
 use thiserror::Error;
 
 /// Errors from the dense linear algebra.
@@ -69,11 +80,24 @@ pub enum LinalgError {
 /// real and positive; the left ones to `w_i v_i = 1`, which makes `W` the
 /// inverse of `V` (to round-off for distinct eigenvalues). Complex
 /// conjugate pairs appear next to each other, the one with `Im > 0` first.
+/// Eigenvalues are sorted by modulus, then real part.
 #[derive(Debug, Clone)]
 pub struct Eigen {
     pub values: Vec<Complex<f64>>,
     pub right: DMatrix<Complex<f64>>,
     pub left: DMatrix<Complex<f64>>,
+}
+
+impl Default for Eigen {
+    /// The decomposition of a 0x0 matrix (an output buffer for
+    /// [`EigenWorkspace::eigen_into`]).
+    fn default() -> Self {
+        Eigen {
+            values: vec![],
+            right: DMatrix::zeros(0, 0),
+            left: DMatrix::zeros(0, 0),
+        }
+    }
 }
 
 impl Eigen {
@@ -87,247 +111,215 @@ impl Eigen {
     }
 }
 
-/// Right and left eigen-decomposition of a real square matrix.
-///
-/// Eigenvalues and the Schur factors `A = Q T Q^T` from nalgebra's real
-/// Schur decomposition (Francis double-shift QR); each right eigenvector by
-/// back-substitution on the quasi-triangular `T` and each left one by
-/// forward substitution (as LAPACK's `trevc`), both mapped by `Q`; the
-/// right ones are checked by their residual on `T` (equal to that on `A`).
-/// Where a check fails (repeated eigenvalues), two steps of inverse
-/// iteration on `A - sigma I` instead, and `W = V^-1` by LU. On the
-/// 10-state mAEWing2 model: 11-13 µs, two thirds of it the Schur step;
-/// faer 0.24's `evd_real` takes 23 µs (15 µs for eigenvalues alone).
-pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
-    let n = a.nrows();
-    assert_eq!(n, a.ncols(), "eigen: matrix must be square");
-    if a.iter().any(|x| !x.is_finite()) {
-        return Err(LinalgError::NonFinite);
-    }
-    if n == 0 {
-        return Ok(Eigen {
-            values: vec![],
-            right: DMatrix::zeros(0, 0),
-            left: DMatrix::zeros(0, 0),
-        });
-    }
-    let (q, t) = a
-        .clone()
-        .try_schur(f64::EPSILON, 100 * n)
-        .ok_or(LinalgError::NoConvergence)?
-        .unpack();
-    let scale = a.norm().max(f64::MIN_POSITIVE);
-    // One eigenvalue per 1x1 block and the Im > 0 one of each 2x2 block:
-    // (lambda, block start, 2x2 block?).
-    let mut reps: Vec<(Complex<f64>, usize, bool)> = Vec::with_capacity(n);
-    let mut p = 0;
-    while p < n {
-        let two = p + 1 < n && t[(p + 1, p)] != 0.0;
-        if two {
-            let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
-            let half_tr = 0.5 * (a11 + a22);
-            let disc = 0.25 * (a11 - a22) * (a11 - a22) + a12 * a21;
-            if disc < 0.0 {
-                reps.push((Complex::new(half_tr, (-disc).sqrt()), p, true));
-            } else {
-                reps.push((Complex::new(half_tr + disc.sqrt(), 0.0), p, true));
-                reps.push((Complex::new(half_tr - disc.sqrt(), 0.0), p, true));
-            }
-            p += 2;
-        } else {
-            reps.push((Complex::new(t[(p, p)], 0.0), p, false));
-            p += 1;
-        }
-    }
-    // Right and left vectors of T by substitution (as LAPACK's trevc), as
-    // real and imaginary parts side by side, Y = [Re y | Im y | Re l | Im l],
-    // so that checking them on T and mapping them by Q are two small real
-    // matrix products.
-    let m = reps.len();
-    let mut y = DMatrix::<f64>::zeros(n, 4 * m);
-    // Left vectors of T are the right vectors of the flipped transpose
-    // `F = J T^T J` (J reverses the order; F is again upper
-    // quasi-triangular, with T's block at p at n - p - size), read
-    // backwards: y^T T = lam y^T  <=>  F (J y) = lam (J y).
-    let flipped = DMatrix::<f64>::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
-    let mut buf = vec![Complex::new(0.0, 0.0); n];
-    for (j, &(lam, p, two)) in reps.iter().enumerate() {
-        schur_vector(&t, p, two, lam, scale, &mut buf);
-        for (k, z) in buf.iter().enumerate() {
-            (y[(k, j)], y[(k, m + j)]) = (z.re, z.im);
-        }
-        let size = if two { 2 } else { 1 };
-        schur_vector(&flipped, n - p - size, two, lam, scale, &mut buf);
-        for (k, z) in buf.iter().rev().enumerate() {
-            (y[(k, 2 * m + j)], y[(k, 3 * m + j)]) = (z.re, z.im);
-        }
-    }
-    let ty = &t * y.columns(0, 2 * m);
-    let qy = &q * &y;
-    let cplx =
-        |mat: &DMatrix<f64>, col: usize, k: usize| Complex::new(mat[(k, col)], mat[(k, m + col)]);
-    let left_of = |j: usize, k: usize| Complex::new(qy[(k, 2 * m + j)], qy[(k, 3 * m + j)]);
-    // Per representative: the right vector is `v = Q y / f` (unit norm,
-    // largest entry real positive) and the left one `w = Q l / s` with
-    // `w v = 1`, or, where the residual check on T fails (repeated
-    // eigenvalues; equal to the check on A, as Q is orthogonal), a vector
-    // from inverse iteration on A and no left vector from T.
-    enum Source {
-        Schur { f: Complex<f64>, s: Complex<f64> },
-        Inverse(DVector<Complex<f64>>),
-    }
-    let mut sources = Vec::with_capacity(m);
-    for (j, &(lam, _, _)) in reps.iter().enumerate() {
-        let (mut res, mut ynorm) = (0.0, 0.0);
-        for k in 0..n {
-            let yk = cplx(&y, j, k);
-            res += (cplx(&ty, j, k) - lam * yk).norm_sqr();
-            ynorm += yk.norm_sqr();
-        }
-        let ok = ynorm.is_finite() && ynorm > 0.0 && res <= 1e-16 * scale * scale * ynorm;
-        if !ok {
-            sources.push(Source::Inverse(inverse_iteration(a, lam, scale, j)?));
-            continue;
-        }
-        let (mut nrm2, mut kmax, mut max) = (0.0, 0, -1.0);
-        for k in 0..n {
-            let x = cplx(&qy, j, k).norm_sqr();
-            nrm2 += x;
-            if x > max {
-                (kmax, max) = (k, x);
-            }
-        }
-        let vmax = cplx(&qy, j, kmax);
-        let f = vmax / max.sqrt() * nrm2.sqrt();
-        let wv: Complex<f64> = (0..n)
-            .map(|k| left_of(j, k) * cplx(&qy, j, k))
-            .sum::<Complex<f64>>()
-            / f;
-        if !(wv.norm_sqr() > 0.0 && wv.norm_sqr().is_finite()) {
-            return Err(LinalgError::Defective {
-                condition: f64::INFINITY,
-            });
-        }
-        sources.push(Source::Schur { f, s: wv });
-    }
-    // Every eigenvalue: (lambda, representative, conjugate?), ordered by
-    // modulus, then real part, then Im > 0 first.
-    let mut order: Vec<(Complex<f64>, usize, bool)> = Vec::with_capacity(n);
-    for (j, &(lam, _, _)) in reps.iter().enumerate() {
-        order.push((lam, j, false));
-        if lam.im != 0.0 {
-            order.push((lam.conj(), j, true));
-        }
-    }
-    let key = |z: &Complex<f64>| (z.norm_sqr(), z.re, -z.im);
-    order.sort_by(|x, y| {
-        key(&x.0)
-            .partial_cmp(&key(&y.0))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    let values: Vec<Complex<f64>> = order.iter().map(|o| o.0).collect();
-    let mut right = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut left = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut from_schur = true;
-    for (col, &(_, j, conj)) in order.iter().enumerate() {
-        let c = |z: Complex<f64>| if conj { z.conj() } else { z };
-        match &sources[j] {
-            Source::Schur { f, s } => {
-                for k in 0..n {
-                    right[(k, col)] = c(cplx(&qy, j, k) / f);
-                    left[(col, k)] = c(left_of(j, k) / s);
-                }
-            }
-            Source::Inverse(v) => {
-                from_schur = false;
-                for k in 0..n {
-                    right[(k, col)] = c(v[k]);
-                }
-            }
-        }
-    }
-    // For distinct eigenvalues the rows of W are those of V^-1 to
-    // round-off; with any vector from inverse iteration, W = V^-1 itself.
-    if !from_schur {
-        left = right.clone().try_inverse().ok_or(LinalgError::Defective {
-            condition: f64::INFINITY,
-        })?;
-    }
-    let condition = right.norm() * left.norm();
-    if !condition.is_finite() || condition > 1e10 {
-        return Err(LinalgError::Defective { condition });
-    }
-    Ok(Eigen {
-        values,
-        right,
-        left,
-    })
+/// Above this many states [`eigen`] uses faer's blocked `evd_real`, below
+/// and at it the small-matrix kernel. Measured with `cargo bench --bench
+/// eigen` (README, Performance): the small kernel is faster up to about
+/// 130 states on this project's 2-core machine.
+pub const FAER_CROSSOVER: usize = 160;
+
+/// Reusable buffers for [`eigen`]: decomposing many matrices (a speed
+/// sweep) with one workspace and one output [`Eigen`] allocates nothing
+/// after the first call of each size (except on the fallback path, for
+/// repeated eigenvalues).
+#[derive(Debug, Default)]
+pub struct EigenWorkspace {
+    schur: SchurWork,
+    vectors: VecWork,
+    large: super::eigen_faer::FaerWork,
 }
 
-/// Eigenvector of the quasi-triangular Schur factor `t` for eigenvalue
-/// `lam` of the block starting at `p` (2x2 if `two`): zero below the block,
-/// the block's own null vector, then back-substitution upward. Near-zero
-/// pivots (repeated eigenvalues) are perturbed to `eps ||T||`; the caller
-/// checks the residual.
-fn schur_vector(
-    t: &DMatrix<f64>,
-    p: usize,
-    two: bool,
-    lam: Complex<f64>,
-    scale: f64,
-    y: &mut [Complex<f64>],
-) {
-    let c = |x: f64| Complex::new(x, 0.0);
-    let tiny = f64::EPSILON * scale;
-    y.fill(c(0.0));
-    let end = if two {
-        // (T_bb - lam I) y_b = 0 from the row with the larger entries
-        let (a11, a12, a21, a22) = (t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
-        let r1 = (c(a12), lam - a11);
-        let r2 = (lam - a22, c(a21));
-        let (y0, y1) = if r1.0.l1_norm() + r1.1.l1_norm() >= r2.0.l1_norm() + r2.1.l1_norm() {
-            r1
-        } else {
-            r2
-        };
-        y[p] = y0;
-        y[p + 1] = y1;
-        p + 2
-    } else {
-        y[p] = c(1.0);
-        p + 1
-    };
-    let guard = |d: Complex<f64>| {
-        if d.norm_sqr() < tiny * tiny {
-            Complex::new(tiny, 0.0)
-        } else {
-            d
+impl EigenWorkspace {
+    /// An empty workspace (buffers grow on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// [`eigen`] into `out`, reusing its storage when the size matches.
+    /// On error `out` holds no valid decomposition.
+    pub fn eigen_into(&mut self, a: &DMatrix<f64>, out: &mut Eigen) -> Result<(), LinalgError> {
+        self.eigen_with(a, out, Kernel::Auto)
+    }
+
+    /// [`eigen_into`](Self::eigen_into) with the kernel chosen explicitly
+    /// (tests and the crossover benchmark).
+    #[doc(hidden)]
+    pub fn eigen_with(
+        &mut self,
+        a: &DMatrix<f64>,
+        out: &mut Eigen,
+        kernel: Kernel,
+    ) -> Result<(), LinalgError> {
+        let n = a.nrows();
+        if a.ncols() != n {
+            return Err(LinalgError::DimensionMismatch {
+                expected: n,
+                rows: n,
+                cols: a.ncols(),
+            });
         }
-    };
-    let mut r = p;
-    while r > 0 {
-        // block above: rows (r-2, r-1) if T[r-1, r-2] != 0, else row r-1
-        let two_above = r >= 2 && t[(r - 1, r - 2)] != 0.0;
-        let rhs = |i: usize| -> Complex<f64> {
-            -(r..end).map(|j| y[j] * t[(i, j)]).sum::<Complex<f64>>()
-        };
-        if two_above {
-            let (i0, i1) = (r - 2, r - 1);
-            let (b0, b1) = (rhs(i0), rhs(i1));
-            let m00 = c(t[(i0, i0)]) - lam;
-            let m01 = c(t[(i0, i1)]);
-            let m10 = c(t[(i1, i0)]);
-            let m11 = c(t[(i1, i1)]) - lam;
-            let det = guard(m00 * m11 - m01 * m10);
-            y[i0] = (b0 * m11 - m01 * b1) / det;
-            y[i1] = (m00 * b1 - m10 * b0) / det;
-            r -= 2;
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(LinalgError::NonFinite);
+        }
+        shape_output(out, n);
+        out.values.clear();
+        if n == 0 {
+            return Ok(());
+        }
+        // Scale by a power of 2 (exact) to max |a_ij| ~ 1: no overflow or
+        // underflow in the QR (or in ||A||_F) for huge or tiny matrices.
+        let amax = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let scale = if amax > 0.0 {
+            (-amax.log2().round()).clamp(-1020.0, 1020.0).exp2()
         } else {
-            let i = r - 1;
-            y[i] = rhs(i) / guard(c(t[(i, i)]) - lam);
-            r -= 1;
+            1.0
+        };
+        let tnorm = a
+            .iter()
+            .map(|x| (x * scale) * (x * scale))
+            .sum::<f64>()
+            .sqrt();
+        let anorm = tnorm / scale;
+        let use_faer = match kernel {
+            Kernel::Auto => n > FAER_CROSSOVER,
+            Kernel::Small => false,
+            Kernel::Faer => true,
+        };
+        let failed = if use_faer {
+            self.large.decompose(a, anorm, &mut self.vectors, out)?
+        } else {
+            match self.schur.compute(a.as_slice(), n, scale) {
+                Ok(()) => {
+                    let (wr, wi) = (&self.schur.wr, &self.schur.wi);
+                    self.vectors.order_values(wr, wi, scale, out);
+                    schur_vectors(&self.schur, tnorm, &mut self.vectors, out)
+                }
+                // (the unblocked QR gave up: faer's blocked one may not)
+                Err(_) if kernel == Kernel::Auto => {
+                    self.large.decompose(a, anorm, &mut self.vectors, out)?
+                }
+                Err(_) => return Err(LinalgError::NoConvergence),
+            }
+        };
+        if failed || !biorthogonal(out, anorm) {
+            self.fallback(a, anorm, out)?;
+        }
+        let condition = out.right.norm() * out.left.norm();
+        if !condition.is_finite() || condition > 1e10 {
+            return Err(LinalgError::Defective { condition });
+        }
+        Ok(())
+    }
+
+    /// Representatives whose vectors failed the checks (repeated
+    /// eigenvalues): a right vector by inverse iteration on `A`; and then,
+    /// for any reason to fall back (also a perturbed pivot, or a close pair
+    /// whose left and right vectors are not biorthogonal), `W = V^-1`.
+    fn fallback(&self, a: &DMatrix<f64>, anorm: f64, out: &mut Eigen) -> Result<(), LinalgError> {
+        let scale = anorm.max(f64::MIN_POSITIVE);
+        let vw = &self.vectors;
+        for (j, rep) in vw.reps.iter().enumerate() {
+            if !vw.failed[j] {
+                continue;
+            }
+            let (c0, c1) = vw.pos[j];
+            let lam = out.values[c0];
+            let x = inverse_iteration(a, lam, scale, j)?;
+            for k in 0..a.nrows() {
+                out.right[(k, c0)] = x[k];
+                if rep.two {
+                    out.right[(k, c1)] = x[k].conj();
+                }
+            }
+        }
+        // (full pivoting: V is ill-conditioned here, and partial pivoting
+        // loses up to 1e5 more in W V - I on nearly defective clusters)
+        out.left = out
+            .right
+            .clone()
+            .full_piv_lu()
+            .try_inverse()
+            .ok_or(LinalgError::Defective {
+                condition: f64::INFINITY,
+            })?;
+        // conjugate columns of V have conjugate rows of V^-1: exactly so
+        for (rep, &(c0, c1)) in vw.reps.iter().zip(&vw.pos) {
+            if rep.two {
+                for k in 0..a.nrows() {
+                    out.left[(c1, k)] = out.left[(c0, k)].conj();
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// False if two eigenvalues closer than `1e-5 ||A||_F` have vectors with
+/// `|w_i v_j| > 1e-10` (`i != j`): separately computed left and right
+/// vectors of nearly repeated or nearly defective eigenvalues are
+/// biorthogonal only to about `eps ||A|| / gap`, and `W = V^-1` must be
+/// restored. Well-separated pairs reach `eps`-level biorthogonality by
+/// themselves and are not checked (O(n) per close pair).
+fn biorthogonal(e: &Eigen, anorm: f64) -> bool {
+    let n = e.len();
+    let close2 = (1e-5 * anorm) * (1e-5 * anorm);
+    let cross = |i: usize, j: usize| -> f64 {
+        (0..n)
+            .map(|k| e.left[(i, k)] * e.right[(k, j)])
+            .sum::<Complex<f64>>()
+            .norm_sqr()
+    };
+    for i in 0..n {
+        for j in i + 1..n {
+            if (e.values[i] - e.values[j]).norm_sqr() < close2
+                && (cross(i, j) > 1e-20 || cross(j, i) > 1e-20)
+            {
+                return false;
+            }
         }
     }
+    true
+}
+
+/// Which kernel [`EigenWorkspace::eigen_with`] runs.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// By size ([`FAER_CROSSOVER`]).
+    Auto,
+    /// The small-matrix kernel at any size.
+    Small,
+    /// faer's `evd_real` at any size.
+    Faer,
+}
+
+thread_local! {
+    static WORKSPACE: RefCell<EigenWorkspace> = RefCell::new(EigenWorkspace::new());
+}
+
+/// Right and left eigen-decomposition of a real square matrix.
+///
+/// Up to [`FAER_CROSSOVER`] states, the small-matrix kernel: `A` scaled by
+/// a power of 2, the real Schur form `A = Q T Q^T` by Householder
+/// Hessenberg reduction and Francis double-shift QR ([`super::hqr`]), each
+/// right eigenvector by back-substitution on `T` and each left one by
+/// forward substitution, mapped by `Q` ([`super::eigvec`]). Above it,
+/// faer 0.24's `evd_real` (sequential), whose right vectors are checked by
+/// their residual on `A`. Where a check fails (repeated eigenvalues), that
+/// eigenvalue's right vector comes from two steps of inverse iteration on
+/// `A - sigma I` instead, and `W = V^-1` by LU. Errors: a non-square matrix
+/// ([`LinalgError::DimensionMismatch`]), non-finite entries, no convergence,
+/// and `cond(V) > 1e10` ([`LinalgError::Defective`]).
+///
+/// Each thread keeps one [`EigenWorkspace`], so repeated calls (a sweep)
+/// allocate only the returned [`Eigen`].
+pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, LinalgError> {
+    let mut out = Eigen::default();
+    WORKSPACE.with(|ws| match ws.try_borrow_mut() {
+        Ok(mut ws) => ws.eigen_into(a, &mut out),
+        // (not reachable: eigen does not call itself; a fresh one is safe)
+        Err(_) => EigenWorkspace::new().eigen_into(a, &mut out),
+    })?;
+    Ok(out)
 }
 
 /// Scale to unit 2-norm with the largest entry real positive; false if the
@@ -370,8 +362,11 @@ fn inverse_iteration(
     let n = a.nrows();
     let ac = a.map(|x| Complex::new(x, 0.0));
     // Real eigenvalues get a real shift (and so an exactly real eigenvector).
-    let im = if z.im == 0.0 { 0.0 } else { 1e-10 * scale };
-    let shift = z + Complex::new(1e-10 * scale, im);
+    // The shift is off by 10 eps ||A||: (A - sigma I) nonsingular in
+    // floating point, and residuals at that level.
+    let off = 10.0 * f64::EPSILON * scale;
+    let im = if z.im == 0.0 { 0.0 } else { off };
+    let shift = z + Complex::new(off, im);
     let mut m = ac.clone();
     for i in 0..n {
         m[(i, i)] -= shift;
@@ -419,102 +414,4 @@ pub fn eig_derivative(e: &Eigen, j: usize, da: &DMatrix<f64>) -> Complex<f64> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn check(a: &DMatrix<f64>) -> Eigen {
-        let e = eigen(a).expect("decomposable");
-        let ac = a.map(|x| Complex::new(x, 0.0));
-        for i in 0..e.len() {
-            let v = e.right.column(i);
-            let r = &ac * v - v * e.values[i];
-            assert!(
-                r.norm() < 1e-12 * (1.0 + a.norm()),
-                "right residual {}",
-                r.norm()
-            );
-            let w = e.left.row(i);
-            let r = w * &ac - w * e.values[i];
-            assert!(
-                r.norm() < 1e-10 * (1.0 + a.norm()),
-                "left residual {}",
-                r.norm()
-            );
-        }
-        let id = &e.left * &e.right;
-        assert!((id - DMatrix::identity(e.len(), e.len())).norm() < 1e-12);
-        e
-    }
-
-    #[test]
-    fn damped_oscillator_pair() {
-        // x'' + 2 zeta w x' + w^2 x = 0 with w = 3, zeta = 0.1
-        let (w, z) = (3.0, 0.1);
-        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
-        let e = check(&a);
-        assert!(e.values[0].im > 0.0);
-        assert!((e.values[0].norm() - w).abs() < 1e-12);
-        assert!((-e.values[0].re / e.values[0].norm() - z).abs() < 1e-12);
-        assert_eq!(e.values[1], e.values[0].conj());
-    }
-
-    #[test]
-    fn mixed_real_and_complex() {
-        let a = DMatrix::from_row_slice(
-            4,
-            4,
-            &[
-                -1.0, 2.0, 0.3, 0.0, -3.0, -0.5, 0.0, 1.0, 0.0, 0.2, -4.0, 0.0, 0.1, 0.0, 0.0, -7.0,
-            ],
-        );
-        let e = check(&a);
-        let tr: f64 = e.values.iter().map(|z| z.re).sum();
-        assert!((tr - a.trace()).abs() < 1e-12);
-    }
-
-    #[test]
-    fn random_matrices_of_many_sizes() {
-        // residuals of every right and left pair, W V = I, trace and
-        // determinant-free invariants (sum of eigenvalues = trace)
-        for n in 1..=12 {
-            for seed in 0..8 {
-                let a = crate::testutil::Lcg(1000 * n as u64 + seed).mat(n, n) * 10.0;
-                let e = check(&a);
-                let tr: f64 = e.values.iter().map(|z| z.re).sum();
-                assert!(
-                    (tr - a.trace()).abs() < 1e-10 * (1.0 + a.norm()),
-                    "n {n} seed {seed}"
-                );
-                let im: f64 = e.values.iter().map(|z| z.im).sum();
-                assert!(im.abs() < 1e-12 * (1.0 + a.norm()), "conjugate pairs");
-            }
-        }
-    }
-
-    #[test]
-    fn semisimple_repeated_eigenvalue_falls_back_to_inverse_iteration() {
-        // diag(2, 3, 2) with coupling: the back-substitution pivot vanishes
-        // for the second copy of 2; the checked fallback still gives a basis.
-        let a = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 2.0]);
-        let e = check(&a);
-        assert_eq!(
-            e.values
-                .iter()
-                .filter(|z| (z.re - 2.0).abs() < 1e-12)
-                .count(),
-            2
-        );
-    }
-
-    #[test]
-    fn defective_matrix_is_reported() {
-        let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
-        assert!(matches!(eigen(&a), Err(LinalgError::Defective { .. })));
-    }
-
-    #[test]
-    fn nan_is_reported() {
-        let a = DMatrix::from_row_slice(1, 1, &[f64::NAN]);
-        assert_eq!(eigen(&a).unwrap_err(), LinalgError::NonFinite);
-    }
-}
+mod tests;

@@ -1,22 +1,33 @@
 //! Dense linear algebra used by the models and analyses.
 //!
-//! - [`eigen`](mod@eigen): f64 eigen-decomposition with right and left eigenvectors.
+//! - [`eigen`](mod@eigen): f64 eigen-decomposition with right and left
+//!   eigenvectors: a small-matrix kernel ([`hqr`](mod@hqr): Hessenberg +
+//!   Francis double-shift QR; [`eigvec`](mod@eigvec): eigenvectors from the
+//!   Schur form) and faer's blocked `evd_real` for large matrices.
 //! - [`lift`]: lift f64 eigenpairs to any [`Scalar`](crate::Scalar) (dual
 //!   numbers), giving exact derivatives of eigenvalues and eigenvectors.
 //! - [`expm`](mod@expm): matrix exponential (Higham 2005 scaling and squaring) and
 //!   exact zero-order-hold discretization (Van Loan 1978).
 //! - [`zeros`]: transmission zeros of square systems from the system pencil
-//!   (Emami-Naeini & Van Dooren 1982), zero-pole-gain constant, polynomial
-//!   from roots.
+//!   (Emami-Naeini & Van Dooren 1982).
+//! - [`zpk`]: zero-pole-gain constant, polynomial coefficients from roots
+//!   (checked against the f64 range).
 pub mod eigen;
+mod eigen_faer;
+mod eigvec;
 pub mod expm;
+mod hqr;
 pub mod lift;
 pub mod zeros;
+pub mod zpk;
 
-pub use eigen::{eig_derivative, eigen, Eigen, LinalgError};
+pub use eigen::{eig_derivative, eigen, Eigen, EigenWorkspace, LinalgError, FAER_CROSSOVER};
 pub use expm::{expm, zoh};
 pub use lift::{
     lift_all, lift_all_with, lift_each, lift_each_with, lift_pair, lift_pair_with,
     pair_conditioning, LiftOptions, LiftedPair, PairConditioning,
 };
-pub use zeros::{poly_from_roots, siso_gain, transmission_zeros, transmission_zeros_with_tol};
+pub use zeros::{transmission_zeros, transmission_zeros_with_tol};
+pub use zpk::{
+    poly_coefficients, poly_from_roots, poly_log10_magnitudes, siso_gain, CoefficientRange,
+};
