@@ -193,7 +193,7 @@ fn faer_vector_condition(a: &DMatrix<f64>) -> f64 {
     for j in 0..n {
         let nrm = (0..n).map(|i| u[(i, j)].norm_sqr()).sum::<f64>().sqrt();
         for i in 0..n {
-            u[(i, j)] = u[(i, j)] / nrm;
+            u[(i, j)] /= nrm;
         }
     }
     // (faer's SVD: nalgebra's, uncapped, can cycle on such matrices)
@@ -254,11 +254,11 @@ fn kernels_agree_on_aircraft_matrices_up_to_204_states() {
         check_contract(&a, &large, &format!("{n_modes} modes faer"));
         assert_same_values(&a, &small, &large.values, &format!("{n_modes} modes"));
         let kap = kappas(&small);
-        for i in 0..a.nrows() {
+        for (i, k) in kap.iter().enumerate() {
             let d = (small.right.column(i) - large.right.column(i)).norm();
             // vector error ~ eps kappa / gap; gaps here are >= 1e-3 ||A||
             assert!(
-                d < 1e-8 * kap[i].max(1.0),
+                d < 1e-8 * k.max(1.0),
                 "{n_modes} modes: v_{i} differs by {d:e}"
             );
         }

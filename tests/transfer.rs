@@ -213,3 +213,70 @@ fn zero_gradients_match_finite_differences() {
         }
     }
 }
+
+/// `K prod(s - z) / prod(s - p)` from the factored form (conjugate pairs
+/// expanded), summed in logarithms so that 200 factors do not overflow.
+fn factored_value(tf: &flexdyn::analysis::TransferFunction, s: Complex<f64>) -> Complex<f64> {
+    let log_prod = |fs: &[flexdyn::analysis::transfer::Factor]| {
+        fs.iter()
+            .map(|f| {
+                let z = Complex::new(f.re, f.im);
+                if f.im == 0.0 {
+                    (s - z).ln()
+                } else {
+                    (s - z).ln() + (s - z.conj()).ln()
+                }
+            })
+            .sum::<Complex<f64>>()
+    };
+    (log_prod(&tf.zeros) - log_prod(&tf.poles)).exp() * tf.gain
+}
+
+#[test]
+fn hundred_mode_transfer_function_is_factored_and_polynomials_unavailable() {
+    // Issue 12: at 100 modes (204 states) the elastic denominator's
+    // constant term is the product of all pole moduli (~1e398), so the
+    // coefficients are reported unavailable with the reason; the gain and
+    // factored form must still reproduce C (sI - A)^-1 B (independent
+    // complex LU solve) to 1e-6 relative: 200 zeros and 204 poles, each
+    // accurate to ~1e-9 relative in the backward sense, accumulate rounding
+    // in the product. At 10 modes the polynomials exist and agree too.
+    for (modes, available) in [(10, true), (100, false)] {
+        let v = flexdyn::testing::random_aircraft(modes, 1).unwrap();
+        let m = assemble(&v, ModelKind::Elastic).unwrap();
+        let tf = transfer_function(&m, "theta", "delta_1").unwrap();
+        match (&tf.polynomials, available) {
+            (flexdyn::analysis::transfer::Polynomials::Available, true) => {
+                assert_eq!(tf.denominator.len(), m.n_states() + 1);
+            }
+            (flexdyn::analysis::transfer::Polynomials::Unavailable { reason }, false) => {
+                assert!(
+                    reason.contains("denominator") && reason.contains("outside the f64 range"),
+                    "{reason}"
+                );
+                assert!(tf.numerator.is_empty() && tf.denominator.is_empty());
+                let json = serde_json::to_value(&tf).unwrap();
+                assert_eq!(json["polynomials"]["status"], "unavailable");
+                assert!(json.get("denominator").is_none());
+            }
+            (p, _) => panic!("{modes} modes: unexpected {p:?}"),
+        }
+        assert!(tf.gain.is_finite() && tf.gain != 0.0);
+        let (k, j) = (
+            m.output_index("theta").unwrap(),
+            m.input_index("delta_1").unwrap(),
+        );
+        for s in [
+            Complex::new(0.3, 2.0),
+            Complex::new(-1.0, 15.0),
+            Complex::new(5.0, 60.0),
+        ] {
+            let g = g_direct(&m, k, j, s);
+            let r = factored_value(&tf, s);
+            assert!(
+                (r - g).norm() < 1e-6 * g.norm(),
+                "{modes} modes at {s}: {r} vs {g}"
+            );
+        }
+    }
+}

@@ -2,9 +2,10 @@
 //! (eigenvalues of `A`), transmission zeros from the system pencil
 //! (`linalg::transmission_zeros`, not polynomial roots), the gain `K` of
 //! `G(s) = K prod(s - z_i) / prod(s - p_i)`, the paper's factored form and
-//! the numerator and denominator polynomials.
+//! the numerator and denominator polynomials where their coefficients fit in
+//! f64 (at 100 modes they do not: [`Polynomials::Unavailable`]).
 
-use crate::linalg::{eigen, poly_from_roots, siso_gain, transmission_zeros};
+use crate::linalg::{eigen, poly_coefficients, siso_gain, transmission_zeros};
 use crate::model::StateSpace;
 use crate::Error;
 use nalgebra::Complex;
@@ -62,12 +63,33 @@ pub struct TransferFunction {
     pub gain: f64,
     pub zeros: Vec<Factor>,
     pub poles: Vec<Factor>,
-    /// Numerator coefficients, highest power first (`K prod(s - z)`).
+    /// Numerator coefficients, highest power first (`K prod(s - z)`); empty
+    /// (and left out of the JSON) when `polynomials` is `Unavailable`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub numerator: Vec<f64>,
-    /// Denominator coefficients, highest power first (monic).
+    /// Denominator coefficients, highest power first (monic); empty when
+    /// `polynomials` is `Unavailable`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub denominator: Vec<f64>,
+    /// Whether `numerator` and `denominator` could be formed.
+    pub polynomials: Polynomials,
     /// Steady-state gain `G(0)` (None when `A` has a pole at the origin).
     pub dc_gain: Option<f64>,
+}
+
+/// Whether the polynomial coefficients of a [`TransferFunction`] exist in
+/// f64. JSON: `{"status": "available"}` or `{"status": "unavailable",
+/// "reason": "..."}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Polynomials {
+    Available,
+    /// A coefficient of the numerator or denominator is outside the f64
+    /// range (e.g. the denominator's constant term, the product of all pole
+    /// moduli, for a 100-mode aircraft); the factored form is exact.
+    Unavailable {
+        reason: String,
+    },
 }
 
 /// Real roots and one member of each conjugate pair, largest `|root|` first.
@@ -121,8 +143,20 @@ pub fn transfer_function(
     let poles = eigen(&m.a)?.values;
     let zeros = transmission_zeros(&m.a, &b, &c, &d)?;
     let gain = siso_gain(&m.a, &b, &c, &d, &zeros, &poles)?;
-    let numerator: Vec<f64> = poly_from_roots(&zeros).iter().map(|x| x * gain).collect();
-    let denominator = poly_from_roots(&poles);
+    let (numerator, denominator, polynomials) = match (
+        poly_coefficients(&zeros, gain),
+        poly_coefficients(&poles, 1.0),
+    ) {
+        (Ok(num), Ok(den)) => (num, den, Polynomials::Available),
+        (num, den) => {
+            let reason = [("numerator", num.err()), ("denominator", den.err())]
+                .iter()
+                .filter_map(|(which, e)| e.map(|e| format!("{which}: {e}")))
+                .collect::<Vec<_>>()
+                .join("; ");
+            (vec![], vec![], Polynomials::Unavailable { reason })
+        }
+    };
     let dc_gain = m.a.clone().lu().solve(&b).and_then(|x| {
         let g = d[(0, 0)] - (&c * x)[(0, 0)];
         (poles.iter().all(|p| p.norm() > 1e-9) && g.is_finite()).then_some(g)
@@ -135,6 +169,7 @@ pub fn transfer_function(
         poles: factors(&poles),
         numerator,
         denominator,
+        polynomials,
         dc_gain,
     })
 }
