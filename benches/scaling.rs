@@ -20,8 +20,9 @@
 //! `cargo run --release --example scaling_chart`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use flexdyn::analysis::flutter::{flutter, point_gradient, Direction, PointKind, SweepOptions};
-use flexdyn::analysis::{modes, sensitivity};
+use flexdyn::analysis::flutter::{flutter, Direction, PointKind, SweepOptions};
+use flexdyn::analysis::modes;
+use flexdyn::evaluate::sensitivity::{self, point_gradient};
 use flexdyn::model::{assemble, ModelKind};
 use flexdyn::testing::{random_aircraft, SCALING_SIZES};
 use std::hint::black_box;

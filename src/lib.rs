@@ -3,7 +3,8 @@
 //! 2018-3425), with every output differentiable in every input.
 //!
 //! Layers (each depends only on those above it):
-//! [`scalar`] → [`vehicle`] → [`model`] → [`linalg`] → [`analysis`] → [`study`].
+//! [`scalar`] → [`vehicle`] → [`model`] → [`linalg`] → [`analysis`] →
+//! [`evaluate`] (the one evaluation path) → [`study`].
 //!
 //! ```
 //! use flexdyn::model::{assemble, ModelKind};
@@ -14,11 +15,17 @@
 //! assert!((sp.wn - 13.94).abs() < 0.3); // paper Table 5: [13.94, 0.68]
 //! # Ok::<(), flexdyn::Error>(())
 //! ```
+pub mod aero;
 pub mod analysis;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod error;
+pub mod evaluate;
+pub mod finite;
+pub mod fmt;
 pub mod linalg;
 pub mod model;
+pub mod optimize;
 pub mod report;
 pub mod scalar;
 pub mod study;

@@ -9,6 +9,16 @@ use crate::Error;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+mod aero;
+mod analyze;
+mod csv_out;
+mod export;
+mod paths;
+mod response;
+mod run;
+mod sensitivity;
+mod tf;
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -39,8 +49,10 @@ pub struct Cli {
 pub enum Command {
     /// Poles of the rigid, fully elastic and SEA models, and the rigid vs SEA derivatives.
     Analyze {
-        /// Aircraft file (TOML or JSON).
-        file: PathBuf,
+        /// Aircraft file(s) (TOML or JSON); several give one column group per aircraft
+        /// (and a JSON array of documents).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
         /// Model(s): rigid, elastic, sea or all (comma-separated).
         #[arg(long, default_value = "all")]
         model: String,
@@ -50,37 +62,38 @@ pub enum Command {
         /// Print one JSON document.
         #[arg(long)]
         json: bool,
+        /// Write the poles as CSV (one row per aircraft, model and pole).
+        #[arg(long)]
+        csv: Option<PathBuf>,
     },
     /// List the parameter registry: every differentiable input with value and unit.
     Params {
         file: PathBuf,
         #[arg(long)]
         json: bool,
-    },
-    /// Exact derivatives of pole quantities / SEA derivatives w.r.t. every parameter.
-    Sensitivity {
-        file: PathBuf,
-        /// Comma-separated outputs, e.g. short_period.zeta,aeroelastic_1.wn,CL_alpha.
+        /// Write the registry as CSV (name, value, unit).
         #[arg(long)]
-        of: String,
+        csv: Option<PathBuf>,
+    },
+    /// Export a model's A, B, C, D with state, input and output names and units.
+    Export {
+        /// Aircraft file (TOML or JSON).
+        file: PathBuf,
         /// Model: rigid, elastic or sea.
         #[arg(long, default_value = "elastic")]
         model: String,
-        /// Only these parameters (comma-separated registry names); default all.
+        /// Flight speed, in the file's speed unit, or in knots with a `kt` suffix.
         #[arg(long)]
-        params: Option<String>,
-        /// Show the N largest normalized sensitivities per output.
-        #[arg(long, default_value_t = 10)]
-        top: usize,
+        speed: Option<String>,
+        /// json, csv, mat (MATLAB Level-5 MAT-file) or python (python-control module).
         #[arg(long)]
-        json: bool,
-        /// Print CSV (output, param, value, derivative, normalized).
+        format: export::Format,
+        /// Output file (default: stdout; required for mat).
         #[arg(long)]
-        csv: bool,
-        /// Write a tornado chart (SVG) of the first output's top sensitivities.
-        #[arg(long)]
-        plot: Option<PathBuf>,
+        out: Option<PathBuf>,
     },
+    /// Exact derivatives of outputs (poles, residues, zeros, flutter speed, KS, ...) w.r.t. every parameter.
+    Sensitivity(sensitivity::SensitivityArgs),
     /// Flutter and divergence speeds by a speed sweep of the fully elastic model (and the rigid one).
     Flutter {
         /// Aircraft file (TOML or JSON).
@@ -149,9 +162,26 @@ pub enum Command {
         /// Print one JSON document.
         #[arg(long)]
         json: bool,
+        /// Write the zeros and poles as CSV (one row per root and model).
+        #[arg(long)]
+        csv: Option<PathBuf>,
     },
     /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
     Response(Box<ResponseArgs>),
+    /// Derivatives from the geometry (vortex lattice / strip theory), beside the file's tables.
+    Aero {
+        /// Aircraft file with a [geometry] section.
+        file: PathBuf,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+        /// Write a complete aircraft file with the derived tables.
+        #[arg(long)]
+        write: Option<PathBuf>,
+        /// Write planform.svg and the spanwise loading charts into this folder.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Run a study file and write `out/<study>/report.md` and results.json.
     Run {
         /// Study file (TOML).
@@ -223,50 +253,22 @@ pub struct ResponseArgs {
     pub wmax: f64,
 }
 
-/// Parse `--speed`: a number in file units, or `<number>kt`.
+/// Parse `--speed`: a number in file units, or with a unit suffix
+/// (`60kt`, `30m/s`, `100fps`); checked for plausibility.
 pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
-    let t = s.trim();
-    let (num, factor) = match t.strip_suffix("kt").or_else(|| t.strip_suffix("kts")) {
-        Some(n) => (n.trim(), v.units.speed_per_kt()),
-        None => (t, 1.0),
-    };
-    let x: f64 = num.parse().map_err(|_| {
-        Error::usage(format!(
-            "--speed: expected a number (file units) or `<number>kt`, found `{s}`"
-        ))
-    })?;
-    if !(x.is_finite() && x > 0.0) {
-        return Err(Error::usage(format!(
-            "--speed: expected a positive speed, found `{s}`"
-        )));
-    }
-    Ok(x * factor)
+    study::speed_unit::parse_speed(s, v)
 }
 
 /// Split a comma-separated command-line list at top-level commas (not
 /// inside `[..]` or `(..)`, as in `A[q,alpha]`), dropping empty items.
-fn split_list(s: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let (mut depth, mut start) = (0i32, 0);
-    for (i, ch) in s.char_indices() {
-        match ch {
-            '[' | '(' => depth += 1,
-            ']' | ')' => depth -= 1,
-            ',' if depth == 0 => {
-                out.push(s[start..i].trim().to_string());
-                start = i + 1;
-            }
-            _ => {}
-        }
-    }
-    out.push(s[start..].trim().to_string());
-    out.retain(|x| !x.is_empty());
-    out
+pub(crate) fn split_list(s: &str) -> Vec<String> {
+    crate::evaluate::split_top_level(s)
 }
 
 /// Parse one model kind.
-fn parse_kind(s: &str) -> Result<ModelKind, Error> {
-    ModelKind::parse(s).ok_or_else(|| crate::model::ModelError::UnknownKind(s.to_string()).into())
+pub(crate) fn parse_kind(s: &str) -> Result<ModelKind, Error> {
+    ModelKind::parse(s)
+        .ok_or_else(|| crate::model::ModelError::UnknownKind(crate::fmt::printable(s, 40)).into())
 }
 
 /// Parse a comma-separated model list.
@@ -274,7 +276,7 @@ pub fn parse_models(s: &str) -> Result<Vec<ModelKind>, Error> {
     study::parse_kinds(&split_list(s))
 }
 
-fn print_json<T: serde::Serialize>(doc: &T) -> Result<(), Error> {
+pub(crate) fn print_json<T: serde::Serialize>(doc: &T) -> Result<(), Error> {
     let s = serde_json::to_string_pretty(doc)
         .map_err(|e| Error::usage(format!("JSON encoding failed: {e}")))?;
     emit(&format!("{s}\n"));
@@ -282,34 +284,51 @@ fn print_json<T: serde::Serialize>(doc: &T) -> Result<(), Error> {
 }
 
 /// Write to stdout; a closed pipe (`flexdyn ... | head`) is not an error.
+/// Inside [`run_captured`] the text is collected instead.
 pub fn emit(text: &str) {
     use std::io::Write;
+    if CAPTURE.with(|c| c.borrow_mut().as_mut().map(|b| b.push_str(text)).is_some()) {
+        return;
+    }
     let mut out = std::io::stdout().lock();
     let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
+}
+
+thread_local! {
+    static CAPTURE: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// [`run`] with stdout collected and returned (in-process tests and the
+/// fuzz campaign; stderr notes still go to stderr).
+pub fn run_captured(cli: Cli) -> (Result<(), Error>, String) {
+    CAPTURE.with(|c| *c.borrow_mut() = Some(String::new()));
+    let r = run(cli);
+    let out = CAPTURE.with(|c| c.borrow_mut().take()).unwrap_or_default();
+    (r, out)
 }
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Analyze {
-            file,
+            files,
             model,
             speed,
             json,
-        } => {
+            csv,
+        } => analyze::run(&files, &model, speed.as_deref(), json, csv.as_deref()),
+        Command::Export {
+            file,
+            model,
+            speed,
+            format,
+            out,
+        } => export::run(&file, &model, speed.as_deref(), format, out.as_deref()),
+        Command::Params { file, json, csv } => {
             let v = vehicle::load(&file)?;
-            let kinds = parse_models(&model)?;
-            let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
-            let doc = study::analyze(&v, &kinds, |_| speed)?;
-            if json {
-                print_json(&doc)
-            } else {
-                emit(&doc.to_text());
-                Ok(())
+            if let Some(p) = &csv {
+                csv_out::write(p, &csv_out::params_csv(&v))?;
             }
-        }
-        Command::Params { file, json } => {
-            let v = vehicle::load(&file)?;
             let params = v.params();
             if json {
                 let list: Vec<serde_json::Value> = params
@@ -336,16 +355,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 Ok(())
             }
         }
-        Command::Sensitivity {
-            file,
-            of,
-            model,
-            params,
-            top,
-            json,
-            csv,
-            plot,
-        } => sensitivity(&file, &of, &model, params, top, json, csv, plot),
+        Command::Sensitivity(args) => sensitivity::run(&args),
         Command::Flutter {
             file,
             from,
@@ -356,14 +366,18 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             csv,
             plot,
         } => {
+            if let Some(path) = &csv {
+                paths::file_output("--csv", path)?;
+            }
+            if let Some(dir) = &plot {
+                paths::dir_output("--plot", dir)?;
+            }
             let v = vehicle::load(&file)?;
             let unit = study::flutter::SpeedUnit::parse(&unit)?;
             let doc = flutter_with_progress(&v, from, to, step, unit, !json)?;
+            crate::finite::check("flutter", &doc, Some(&v))?;
             if let Some(path) = &csv {
-                std::fs::write(path, doc.branches_csv()).map_err(|e| Error::Write {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
+                paths::write_file("--csv", path, &doc.branches_csv())?;
             }
             if let Some(dir) = &plot {
                 for p in doc.write_plots(dir)? {
@@ -396,6 +410,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 return Err(Error::usage("--inputs: give at least one input name"));
             }
             let doc = study::residues_doc(&v, kind, speed, &output, &inputs)?;
+            crate::finite::check("residues", &doc, Some(&v))?;
             if json {
                 print_json(&doc)
             } else if csv {
@@ -441,252 +456,21 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             model,
             speed,
             json,
-        } => {
-            let v = vehicle::load(&file)?;
-            let kinds = parse_models(&model)?;
-            let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
-            let veh = match speed {
-                Some(s) => v.at_speed(s),
-                None => v.clone(),
-            };
-            let mut models = Vec::new();
-            let mut text = format!(
-                "{}: {output}/{input} at V = {} {}; [a] = (s + a), [zeta, omega] = (s^2 + 2 zeta omega s + omega^2)\n\n",
-                v.name,
-                veh.flight.speed,
-                v.units.speed()
-            );
-            for kind in kinds {
-                let m = crate::model::assemble(&veh, kind)?;
-                let tf = crate::analysis::transfer_function(&m, &output, &input)?;
-                text.push_str(&format!(
-                    "{:<28} {}\n{:<28} DC gain {}\n",
-                    kind.title(),
-                    tf.factored(),
-                    "",
-                    tf.dc_gain
-                        .map(|g| format!("{g:.6}"))
-                        .unwrap_or_else(|| "- (pole at the origin)".into())
-                ));
-                models.push(serde_json::json!({"kind": kind, "speed": m.speed, "density": m.density, "tf": tf, "factored": tf.factored()}));
-            }
-            if json {
-                print_json(&serde_json::json!({
-                    "aircraft": v.name,
-                    "units": v.units.name(),
-                    "output": output,
-                    "input": input,
-                    "models": models,
-                }))
-            } else {
-                emit(&text);
-                Ok(())
-            }
-        }
-        Command::Response(args) => {
-            let ResponseArgs {
-                file,
-                input,
-                outputs,
-                models,
-                deflection_deg,
-                deflection_rad,
-                t_end,
-                dt,
-                kind,
-                input_csv,
-                speed,
-                json,
-                csv,
-                plot,
-                bode,
-                output,
-                wmin,
-                wmax,
-            } = *args;
-            use study::response::{InputHistory, ResponseKind, ResponseSpec};
-            let v = vehicle::load(&file)?;
-            let history = match &input_csv {
-                Some(p) => {
-                    let text = std::fs::read_to_string(p)
-                        .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))?;
-                    Some(InputHistory::parse(&p.display().to_string(), &text)?)
-                }
-                None => None,
-            };
-            let input = match (input, &history) {
-                (Some(i), _) => i,
-                (None, Some(h)) => h.columns.first().cloned().unwrap_or_default(),
-                (None, None) => {
-                    return Err(Error::usage(
-                        "give --input <control> (e.g. delta_3) or --input-csv FILE",
-                    ))
-                }
-            };
-            let (deflection, deflection_unit) = match (deflection_deg, deflection_rad) {
-                (_, Some(r)) => (r, "rad"),
-                (Some(d), None) => (d, "deg"),
-                (None, None) => (-1.0, "deg"),
-            };
-            if !deflection.is_finite() {
-                return Err(Error::usage("--deflection: expected a finite number"));
-            }
-            let t_end = t_end.unwrap_or_else(|| history.as_ref().map_or(5.0, |h| h.t_last()));
-            let spec = ResponseSpec {
-                input,
-                outputs: split_list(&outputs),
-                models: parse_models(&models)?,
-                deflection,
-                deflection_unit,
-                t_end,
-                dt,
-                kind: ResponseKind::parse(&kind)?,
-                history,
-                speed: speed.map(|s| parse_speed(&s, &v)).transpose()?,
-            };
-            let doc = study::response::response_doc(&v, &spec)?;
-            if let Some(path) = &csv {
-                std::fs::write(path, doc.to_csv()).map_err(|e| Error::Write {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-            }
-            if let Some(path) = &plot {
-                doc.write_plot(path)?;
-                if !json {
-                    eprintln!("wrote {}", path.display());
-                }
-            }
-            if let Some(path) = &bode {
-                let out = output
-                    .or_else(|| spec.outputs.first().cloned())
-                    .unwrap_or_default();
-                for p in doc.write_bode(path, &out, wmin, wmax)? {
-                    if !json {
-                        eprintln!("wrote {}", p.display());
-                    }
-                }
-            }
-            if json {
-                print_json(&doc)
-            } else {
-                emit(&doc.to_text());
-                Ok(())
-            }
-        }
+            csv,
+        } => tf::tf(&file, &output, &input, &model, speed, json, csv.as_deref()),
+        Command::Response(args) => response::response(*args),
+        Command::Aero {
+            file,
+            json,
+            write,
+            plot,
+        } => aero::run(&file, json, write.as_deref(), plot.as_deref()),
         Command::Run {
             study: path,
             out,
             json,
-        } => {
-            let s = study::load(&path)?;
-            let (results, report) = study::run(&s)?;
-            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&s.study.name));
-            study::write_outputs(&dir, &results, &report)?;
-            if json {
-                print_json(&results)
-            } else {
-                emit(&report);
-                eprintln!(
-                    "wrote {}/report.md and {}/results.json",
-                    dir.display(),
-                    dir.display()
-                );
-                Ok(())
-            }
-        }
+        } => run::run(&path, out, json),
     }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn sensitivity(
-    file: &std::path::Path,
-    of: &str,
-    model: &str,
-    params: Option<String>,
-    top: usize,
-    json: bool,
-    csv: bool,
-    plot: Option<PathBuf>,
-) -> Result<(), Error> {
-    let v = vehicle::load(file)?;
-    let kind = parse_kind(model)?;
-    let outputs = split_list(of);
-    if outputs.is_empty() {
-        return Err(Error::usage(
-            "--of: give at least one output, e.g. short_period.zeta",
-        ));
-    }
-    let plist = params.as_deref().map(split_list);
-    let jac = crate::analysis::sensitivity::jacobian(&v, kind, &outputs, plist.as_deref())?;
-    let ranked = jac.ranked();
-    if let (Some(path), Some(first)) = (&plot, ranked.first()) {
-        let rows: Vec<_> = first.sensitivities.iter().take(top.max(1)).collect();
-        let labels: Vec<String> = rows.iter().map(|e| e.param.clone()).collect();
-        let values: Vec<f64> = rows.iter().map(|e| e.normalized).collect();
-        let title = format!(
-            "{}: normalized sensitivity, {} model",
-            first.name,
-            kind.name()
-        );
-        let axes = crate::report::plot::Axes::new(&title, "(p / y) dy/dp", "parameter");
-        let svg = crate::report::plot::tornado(&axes, &labels, &values)
-            .map_err(|e| Error::usage(format!("plot: {e}")))?;
-        crate::report::plot::write_svg(path, &svg).map_err(|e| Error::Write {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-    }
-    if json {
-        return print_json(&serde_json::json!({
-            "aircraft": v.name,
-            "model": kind,
-            "units": v.units.name(),
-            "speed": v.flight.speed,
-            "density": v.density(),
-            "outputs": ranked,
-        }));
-    }
-    if csv {
-        let mut rows = Vec::new();
-        for o in &ranked {
-            for e in &o.sensitivities {
-                rows.push(vec![
-                    o.name.clone(),
-                    e.param.clone(),
-                    format!("{}", e.value),
-                    format!("{:e}", e.derivative),
-                    format!("{:e}", e.normalized),
-                ]);
-            }
-        }
-        let header = ["output", "param", "value", "derivative", "normalized"]
-            .map(String::from)
-            .to_vec();
-        emit(&study::Table { header, rows }.to_csv());
-        return Ok(());
-    }
-    let mut s = String::new();
-    for o in &ranked {
-        s.push_str(&format!(
-            "{} = {:.6} ({} model, V = {} {}); top {} of {} parameters by |(p/y) dy/dp|\n",
-            o.name,
-            o.value,
-            kind.name(),
-            v.flight.speed,
-            v.units.speed(),
-            top.min(o.sensitivities.len()),
-            o.sensitivities.len()
-        ));
-        let header = ["Parameter", "Value", "dy/dp", "(p/y) dy/dp"]
-            .map(String::from)
-            .to_vec();
-        let rows = study::sensitivity::rows(&o.sensitivities, top);
-        s.push_str(&study::Table { header, rows }.to_text());
-        s.push_str("\n\n");
-    }
-    emit(&s);
-    Ok(())
 }
 
 /// The flutter sweep, with a progress bar on stderr when it is a terminal.

@@ -4,6 +4,7 @@
 //!   eigenvectors: a small-matrix kernel ([`hqr`](mod@hqr): Hessenberg +
 //!   Francis double-shift QR; [`eigvec`](mod@eigvec): eigenvectors from the
 //!   Schur form) and faer's blocked `evd_real` for large matrices.
+//! - [`first_order`]: the first-order root perturbation `w dA v / (w v)`.
 //! - [`lift`]: lift f64 eigenpairs to any [`Scalar`](crate::Scalar) (dual
 //!   numbers), giving exact derivatives of eigenvalues and eigenvectors.
 //! - [`expm`](mod@expm): matrix exponential (Higham 2005 scaling and squaring) and
@@ -16,13 +17,15 @@ pub mod eigen;
 mod eigen_faer;
 mod eigvec;
 pub mod expm;
+pub mod first_order;
 mod hqr;
 pub mod lift;
 pub mod zeros;
 pub mod zpk;
 
-pub use eigen::{eig_derivative, eigen, Eigen, EigenWorkspace, LinalgError, FAER_CROSSOVER};
+pub use eigen::{eigen, Eigen, EigenWorkspace, LinalgError, FAER_CROSSOVER};
 pub use expm::{expm, zoh};
+pub use first_order::{eig_derivative, FirstOrder, LiftFirstOrder};
 pub use lift::{
     lift_all, lift_all_with, lift_each, lift_each_with, lift_pair, lift_pair_with,
     pair_conditioning, LiftOptions, LiftedPair, PairConditioning,

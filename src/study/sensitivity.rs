@@ -2,7 +2,8 @@
 //! with respect to every parameter, ranked, with a tornado chart per output.
 
 use super::table::Table;
-use crate::analysis::sensitivity::{jacobian, OutputSensitivity, SensitivityEntry};
+use crate::evaluate::sensitivity::{jacobian_with, OutputSensitivity, SensitivityEntry};
+use crate::evaluate::SpeedRange;
 use crate::model::ModelKind;
 use crate::report::plot::{tornado, write_svg, Axes};
 use crate::vehicle::file::Section;
@@ -17,21 +18,24 @@ use std::path::Path;
 #[serde(deny_unknown_fields)]
 pub struct SensitivitySpec {
     #[serde(default = "elastic")]
-    pub model: String,
+    pub model: ModelKind,
     pub of: Vec<String>,
     #[serde(default = "ten")]
     pub top: usize,
+    /// Speed range for sweep outputs (`flutter.speed`, `ks_damping`), e.g. `"30kt..150kt"`.
+    #[serde(default)]
+    pub range: Option<String>,
 }
 
-fn elastic() -> String {
-    "elastic".into()
+fn elastic() -> ModelKind {
+    ModelKind::Elastic
 }
 fn ten() -> usize {
     10
 }
 
 pub(crate) const SENSITIVITY_KEYS: Section = Section {
-    keys: &["model", "of", "top"],
+    keys: &["model", "of", "top", "range"],
     children: &[],
 };
 
@@ -70,9 +74,13 @@ fn chart_name(k: usize) -> String {
 impl SensitivitySpec {
     /// Run the section: the document and its Markdown.
     pub fn run(&self, v: &Vehicle<f64>) -> Result<(SensitivityDoc, String), Error> {
-        let kind = ModelKind::parse(&self.model)
-            .ok_or_else(|| crate::model::ModelError::UnknownKind(self.model.clone()))?;
-        let j = jacobian(v, kind, &self.of, None)?;
+        let kind = self.model;
+        let range = self
+            .range
+            .as_deref()
+            .map(|r| SpeedRange::parse(r, v.units))
+            .transpose()?;
+        let j = jacobian_with(v, kind, &self.of, None, range.as_ref())?;
         let doc = SensitivityDoc {
             model: kind,
             speed: v.flight.speed,
