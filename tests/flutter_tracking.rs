@@ -184,3 +184,138 @@ fn crossing_frequencies_keep_identity() {
         s.speeds
     );
 }
+
+/// `A(V) = R(theta) diag(-1, -2) R(theta)^T` with `theta = 1000 V`: constant
+/// eigenvalues whose eigenvectors turn by 1000 rad per unit speed, so no
+/// bisection depth resolves them by correlation (at depth 8 a sub-step of
+/// a unit grid step still turns them by ~4 rad). Unbounded, a grid step
+/// can cost the full 255 bisections; the per-sweep budget bounds the work
+/// and the result says the tracking is degenerate.
+fn turning(v: Dual64) -> DMatrix<Dual64> {
+    use num_dual::DualNum;
+    let th = v * 1000.0;
+    let (c, s) = (th.cos(), th.sin());
+    let (d1, d2) = (Dual64::from(-1.0), Dual64::from(-2.0));
+    // R D R^T for R = [[c, -s], [s, c]]
+    DMatrix::from_row_slice(
+        2,
+        2,
+        &[
+            c * c * d1 + s * s * d2,
+            c * s * (d1 - d2),
+            c * s * (d1 - d2),
+            s * s * d1 + c * c * d2,
+        ],
+    )
+}
+
+#[test]
+fn refinement_budget_bounds_degenerate_tracking() {
+    use flexdyn::analysis::flutter::{default_refinement_budget, TrackingStatus};
+    let sys = MatrixFamily {
+        states: names(&["x_1", "x_2"]),
+        f: turning,
+    };
+    // 11 speeds, 10 grid steps: default budget 4 * 10 + 64 = 104.
+    let opts = SweepOptions::new(1.0, 11.0, 1.0);
+    let budget = default_refinement_budget(11);
+    assert_eq!(budget, 104);
+    let s = sweep(&sys, &opts, &mut |_, _| {}).unwrap();
+    assert_eq!(s.refinements, budget, "the budget is spent, not exceeded");
+    match s.tracking {
+        TrackingStatus::Degenerate {
+            refinements,
+            budget: b,
+            from_speed,
+            weak_steps,
+        } => {
+            assert_eq!((refinements, b), (budget, budget));
+            assert!((1.0..=11.0).contains(&from_speed), "{from_speed}");
+            assert_eq!(weak_steps, s.weak_steps.len());
+            assert!(weak_steps > 0);
+        }
+        ref other => panic!("expected degenerate tracking, got {other:?}"),
+    }
+    // Whatever the assignment, every tracked value is one of the exact
+    // eigenvalues (-1, -2) to rounding, and nothing crosses the axis.
+    for b in &s.branches {
+        for (re, im) in b.re.iter().zip(&b.im) {
+            let d = (re + 1.0).abs().min((re + 2.0).abs());
+            assert!(d < 1e-12 && im.abs() < 1e-12, "{re} {im}");
+        }
+    }
+    assert!(s.points.is_empty());
+    // Unbounded (the old behaviour), the same sweep bisects until each
+    // sub-step's turn lands near a multiple of pi (where the correlation
+    // happens to be high): more than the budget, and, the budget not being
+    // spent, not reported degenerate.
+    let mut opts = opts;
+    opts.track.max_total_refinements = Some(usize::MAX);
+    let s = sweep(&sys, &opts, &mut |_, _| {}).unwrap();
+    assert!(s.refinements > budget, "{}", s.refinements);
+    assert!(
+        !matches!(s.tracking, TrackingStatus::Degenerate { .. }),
+        "{:?}",
+        s.tracking
+    );
+}
+
+/// mAEWing1 with its modes replaced by two identical modes coupled to
+/// nothing (issue 10: "two exactly repeated decoupled modes: the sweep makes
+/// 53,431 bisections and finds nothing"). Their eigenvalue is exactly
+/// repeated at every speed, `-zeta w +- i w sqrt(1 - zeta^2)`, independent
+/// of speed. The sweep must stay within its budget, report both branches at
+/// that value (to 1e-9 relative: a double eigenvalue of a normal 2x2 block
+/// pair is computed to rounding) and find no crossing on them.
+#[test]
+fn exactly_repeated_decoupled_modes() {
+    use flexdyn::analysis::flutter::{default_refinement_budget, flutter, TrackingStatus};
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/maewing1.toml"
+    ))
+    .unwrap();
+    let head = text.split("[[modes]]").next().unwrap();
+    let mode = |k: usize| {
+        format!(
+            "[[modes]]\nname = \"bend {k}\"\nfrequency_hz = 6.07\ndamping = 0.02\n\
+             generalized_mass = 0.08333333333333333\nCL_eta = 0.0\nCL_etadot = 0.0\n\
+             CM_eta = 0.0\nCM_etadot = 0.0\nCQ_alpha = 0.0\nCQ_q = 0.0\n\
+             CQ_eta = [0.0, 0.0]\nCQ_etadot = [0.0, 0.0]\nCQ_delta = [0.0, 0.0, 0.0, 0.0]\n"
+        )
+    };
+    let toml = format!("{head}{}\n{}", mode(1), mode(2));
+    let v = flexdyn::vehicle::parse("repeated.toml", &toml, None).unwrap();
+    let kt = v.units.speed_per_kt();
+    let opts = SweepOptions::new(30.0 * kt, 160.0 * kt, 0.5 * kt);
+    let s = flutter(
+        &v,
+        flexdyn::model::ModelKind::Elastic,
+        &opts,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(s.refinements <= default_refinement_budget(261));
+    assert!(!matches!(s.tracking, TrackingStatus::Degenerate { .. }));
+    let w = 2.0 * std::f64::consts::PI * 6.07;
+    let (re, im) = (-0.02 * w, w * (1.0 - 0.02f64 * 0.02).sqrt());
+    let on_mode: Vec<_> = s
+        .branches
+        .iter()
+        .filter(|b| (b.im[0] - im).abs() < 1e-6 * w)
+        .collect();
+    assert_eq!(on_mode.len(), 2, "one branch per repeated mode");
+    for b in &on_mode {
+        for (r, i) in b.re.iter().zip(&b.im) {
+            assert!(
+                (r - re).abs() < 1e-9 * w && (i - im).abs() < 1e-9 * w,
+                "{}: {r} {i} vs {re} {im}",
+                b.name
+            );
+        }
+    }
+    assert!(s
+        .points
+        .iter()
+        .all(|p| on_mode.iter().all(|b| b.name != p.branch)));
+}

@@ -6,7 +6,8 @@
 use super::analyze::UnitsDoc;
 use super::table::Table;
 use crate::analysis::flutter::{
-    flutter, Branch, Direction, FlutterSweep, InstabilityPoint, PointKind, SweepOptions, NOTE,
+    flutter, Branch, Direction, FlutterSweep, InstabilityPoint, PointKind, SweepOptions,
+    TrackingStatus, NOTE,
 };
 use crate::model::ModelKind;
 use crate::vehicle::Vehicle;
@@ -41,6 +42,9 @@ pub struct BranchesDoc {
     /// Speeds where tracking stayed weak (e.g. a pair splitting into two
     /// real roots, where the eigenvectors become parallel).
     pub weak_steps: Vec<f64>,
+    /// Resolved, weak at isolated steps, or degenerate (bisection budget
+    /// spent; `from_speed` in the document's unit).
+    pub tracking: TrackingStatus,
 }
 
 /// Rigid-model comparison.
@@ -108,6 +112,20 @@ fn branches_doc(s: &FlutterSweep, f: f64) -> BranchesDoc {
             let mut w: Vec<f64> = s.weak_steps.iter().map(|x| x / f).collect();
             w.dedup_by(|a, b| (*a - *b).abs() < 0.05);
             w
+        },
+        tracking: match s.tracking.clone() {
+            TrackingStatus::Degenerate {
+                refinements,
+                budget,
+                weak_steps,
+                from_speed,
+            } => TrackingStatus::Degenerate {
+                refinements,
+                budget,
+                weak_steps,
+                from_speed: from_speed / f,
+            },
+            other => other,
         },
     }
 }
@@ -209,7 +227,18 @@ impl FlutterDoc {
             s.push_str(&self.points_table().to_text());
             s.push('\n');
         }
-        if !self.tracked.weak_steps.is_empty() {
+        if let TrackingStatus::Degenerate {
+            refinements,
+            budget,
+            from_speed,
+            ..
+        } = self.tracked.tracking
+        {
+            s.push_str(&format!(
+                "\nTracking degenerate: the bisection budget ({refinements} of {budget}) ran out at {from_speed:.2} {}; eigenvector correlation does not resolve the branches (nearly repeated eigenvalues or degenerate input), so branch identities and crossings from there on are not reliable.\n",
+                self.unit.label()
+            ));
+        } else if !self.tracked.weak_steps.is_empty() {
             s.push_str(&format!(
                 "\nTracking weak (correlation < 0.8 after refinement) near {} {}: pairs splitting into real roots.\n",
                 self.tracked

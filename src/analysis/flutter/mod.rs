@@ -33,7 +33,7 @@ pub use ks::{ks_damping, KsGrid, KsOptions};
 pub use lift::lift_point;
 pub use sweep::sweep;
 pub use system::{MatrixFamily, SpeedSystem, VehicleSystem};
-pub use track::{track, TrackOptions, Tracking};
+pub use track::{default_refinement_budget, track, TrackOptions, Tracking};
 
 use crate::linalg::LinalgError;
 use crate::model::{ModelError, ModelKind};
@@ -220,8 +220,55 @@ pub struct FlutterSweep {
     pub points: Vec<InstabilityPoint>,
     /// Bisection points added by the tracker.
     pub refinements: usize,
-    /// Speeds where tracking stayed weak at the deepest refinement.
+    /// Speeds where tracking stayed weak at the deepest refinement (or
+    /// after the bisection budget ran out).
     pub weak_steps: Vec<f64>,
+    /// How well the branches are resolved.
+    pub tracking: TrackingStatus,
+}
+
+/// How well a sweep's branches are resolved. JSON: `{"status":
+/// "resolved"}`, `{"status": "weak", "weak_steps": n}` or `{"status":
+/// "degenerate", "refinements", "budget", "weak_steps", "from_speed"}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum TrackingStatus {
+    /// Every step reached [`TrackOptions::min_correlation`] (after bisection).
+    Resolved,
+    /// Some steps stayed weak at the deepest bisection: isolated points
+    /// where eigenvector correlation cannot decide (a pair splitting into
+    /// two real roots, an exact coalescence). Branches elsewhere are
+    /// unaffected.
+    Weak { weak_steps: usize },
+    /// The sweep's bisection budget ([`TrackOptions::max_total_refinements`])
+    /// ran out: eigenvector correlation did not resolve the branches (nearly
+    /// repeated eigenvalues everywhere, eigenvectors turning faster than
+    /// any refinement resolves, degenerate inputs). Branch identities from
+    /// `from_speed` on, and the crossings found on them, are not reliable.
+    Degenerate {
+        refinements: usize,
+        budget: usize,
+        weak_steps: usize,
+        from_speed: f64,
+    },
+}
+
+impl TrackingStatus {
+    /// The status of a tracking result.
+    pub fn of(t: &Tracking) -> Self {
+        match t.budget_exhausted {
+            Some(from_speed) => TrackingStatus::Degenerate {
+                refinements: t.refinements,
+                budget: t.refinement_budget,
+                weak_steps: t.weak_steps.len(),
+                from_speed,
+            },
+            None if t.weak_steps.is_empty() => TrackingStatus::Resolved,
+            None => TrackingStatus::Weak {
+                weak_steps: t.weak_steps.len(),
+            },
+        }
+    }
 }
 
 /// Sweep a vehicle's model over speed (file speed units).
@@ -252,5 +299,32 @@ mod tests {
         let g = SweepOptions::new(1.0, 2.0, 0.3).grid().unwrap();
         assert_eq!(g.len(), 5);
         assert_eq!(*g.last().unwrap(), 2.0);
+    }
+
+    #[test]
+    fn tracking_status_from_tracking_and_its_json() {
+        let mut t = Tracking {
+            speeds: vec![1.0, 2.0],
+            values: vec![],
+            index: vec![],
+            correlation: vec![],
+            refinements: 3,
+            weak_steps: vec![],
+            refinement_budget: 68,
+            budget_exhausted: None,
+        };
+        assert_eq!(TrackingStatus::of(&t), TrackingStatus::Resolved);
+        t.weak_steps = vec![1.5, 2.0];
+        assert_eq!(
+            TrackingStatus::of(&t),
+            TrackingStatus::Weak { weak_steps: 2 }
+        );
+        t.budget_exhausted = Some(1.5);
+        let d = TrackingStatus::of(&t);
+        assert_eq!(
+            serde_json::to_value(&d).unwrap(),
+            serde_json::json!({"status": "degenerate", "refinements": 3, "budget": 68,
+                               "weak_steps": 2, "from_speed": 1.5})
+        );
     }
 }

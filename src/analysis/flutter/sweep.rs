@@ -6,7 +6,7 @@ use super::crossing::{refine_crossing, Refined};
 use super::track;
 use super::{
     Branch, Direction, FlutterError, FlutterSweep, InstabilityPoint, PointEigen, PointKind,
-    SpeedSystem, SweepOptions,
+    SpeedSystem, SweepOptions, TrackingStatus,
 };
 use crate::analysis::modes::{identify, PoleKind};
 use crate::linalg::{eigen, Eigen};
@@ -173,7 +173,9 @@ pub fn sweep<S: SpeedSystem + Sync>(
         });
     }
     points.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+    let tracking = TrackingStatus::of(&t);
     Ok(FlutterSweep {
+        tracking,
         kind: ModelKind::Elastic,
         speeds: t.speeds,
         branches,

@@ -16,6 +16,15 @@
 //! bisected (up to `max_refinements` levels); a step still weak at the
 //! deepest level is accepted and recorded (e.g. at an exact coalescence,
 //! where the eigenvectors become parallel).
+//!
+//! **Budget.** Bisection is also bounded per sweep
+//! ([`TrackOptions::max_total_refinements`], by default
+//! [`default_refinement_budget`]: 4 per grid step plus 64). Once the budget
+//! is spent, weak steps are accepted as they are and recorded, and the
+//! result says so ([`Tracking::budget_exhausted`]): where eigenvector
+//! correlation means nothing at any step size (eigenvectors that turn
+//! faster than any refinement resolves, degenerate inputs), the work stays
+//! proportional to the grid instead of `2^max_refinements` per step.
 
 use super::FlutterError;
 use crate::linalg::Eigen;
@@ -29,6 +38,9 @@ pub struct TrackOptions {
     pub min_correlation: f64,
     /// Maximum bisection depth per grid step.
     pub max_refinements: usize,
+    /// Bisection points allowed per sweep, all steps together; `None`:
+    /// [`default_refinement_budget`] of the grid.
+    pub max_total_refinements: Option<usize>,
 }
 
 impl Default for TrackOptions {
@@ -36,8 +48,17 @@ impl Default for TrackOptions {
         TrackOptions {
             min_correlation: 0.8,
             max_refinements: 8,
+            max_total_refinements: None,
         }
     }
+}
+
+/// The default bisection budget of a sweep over `grid_points` speeds: 4
+/// per grid step plus 64. The shipped aircraft need far less (mAEWing2's
+/// 1001-speed sweep bisects 57 times); a step that needs the full depth 8
+/// costs 255.
+pub fn default_refinement_budget(grid_points: usize) -> usize {
+    4 * grid_points.saturating_sub(1) + 64
 }
 
 /// All eigenvalues of a matrix family followed over speed.
@@ -54,8 +75,14 @@ pub struct Tracking {
     pub correlation: Vec<Vec<f64>>,
     /// Number of bisection points added.
     pub refinements: usize,
-    /// Speeds at the end of steps that stayed weak at the deepest refinement.
+    /// Speeds at the end of steps accepted weak (at the deepest refinement
+    /// or after the budget was spent).
     pub weak_steps: Vec<f64>,
+    /// The bisection budget of this sweep ([`TrackOptions::max_total_refinements`]).
+    pub refinement_budget: usize,
+    /// Where the budget ran out: the end speed of the first weak step left
+    /// unrefined for lack of budget (`None`: it did not).
+    pub budget_exhausted: Option<f64>,
 }
 
 impl Tracking {
@@ -169,6 +196,10 @@ pub fn track_with(
         correlation: vec![vec![1.0]; n],
         refinements: 0,
         weak_steps: vec![],
+        refinement_budget: opts
+            .max_total_refinements
+            .unwrap_or_else(|| default_refinement_budget(grid.len())),
+        budget_exhausted: None,
     };
     let mut head = Head {
         speed: s0,
@@ -196,7 +227,7 @@ fn step(
     opts: &TrackOptions,
     out: &mut Tracking,
 ) -> Result<Head, FlutterError> {
-    let can_refine = depth < opts.max_refinements;
+    let can_refine = depth < opts.max_refinements && out.refinements < out.refinement_budget;
     let bisect = |head: Head,
                   known: Option<Eigen>,
                   eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
@@ -254,6 +285,9 @@ fn step(
     }
     if worst < opts.min_correlation {
         out.weak_steps.push(to);
+        if depth < opts.max_refinements && out.budget_exhausted.is_none() {
+            out.budget_exhausted = Some(to);
+        }
     }
     out.speeds.push(to);
     for b in 0..n {
