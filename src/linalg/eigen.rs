@@ -113,9 +113,10 @@ impl Eigen {
 
 /// Above this many states [`eigen`] uses faer's blocked `evd_real`, below
 /// and at it the small-matrix kernel. Measured with `cargo bench --bench
-/// eigen` (README, Performance): the small kernel is faster up to about
-/// 130 states on this project's 2-core machine.
-pub const FAER_CROSSOVER: usize = 160;
+/// eigen` (README, Performance) on this project's 2-core machine: the small
+/// kernel is 3.2x faster at 10 states, 1.6x at 54, 1.1x at 104 states;
+/// faer 1.2x faster at 154 and 204 states (the crossover near 125).
+pub const FAER_CROSSOVER: usize = 128;
 
 /// Reusable buffers for [`eigen`]: decomposing many matrices (a speed
 /// sweep) with one workspace and one output [`Eigen`] allocates nothing
