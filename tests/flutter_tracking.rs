@@ -216,10 +216,10 @@ fn refinement_budget_bounds_degenerate_tracking() {
         states: names(&["x_1", "x_2"]),
         f: turning,
     };
-    // 11 speeds, 10 grid steps: default budget 8 * 10 + 128 = 208.
+    // 11 speeds, 10 grid steps: default budget 16 * 10 + 128 = 288.
     let opts = SweepOptions::new(1.0, 11.0, 1.0);
     let budget = default_refinement_budget(11);
-    assert_eq!(budget, 208);
+    assert_eq!(budget, 288);
     let s = sweep(&sys, &opts, &mut |_, _| {}).unwrap();
     assert_eq!(s.refinements, budget, "the budget is spent, not exceeded");
     match s.tracking {

@@ -42,15 +42,19 @@ pub fn sweep<S: SpeedSystem + Sync>(
     // itself. (Plain threads rather than rayon tasks: the tracker would
     // otherwise compete with spinning idle workers.)
     let workers = rayon::current_num_threads().max(1);
+    let block_len = Block::len(e0.len());
     let t = std::thread::scope(|scope| {
         let grid = &grid;
         let channels: Vec<std::sync::mpsc::Receiver<Block>> = (0..workers)
             .map(|w| {
                 let (tx, rx) = std::sync::mpsc::sync_channel::<Block>(1);
                 scope.spawn(move || {
-                    let starts = (0..grid.len()).step_by(Block::LEN).skip(w).step_by(workers);
+                    let starts = (0..grid.len()).step_by(block_len).skip(w).step_by(workers);
                     for start in starts {
-                        if tx.send(Block::compute(sys, grid, start)).is_err() {
+                        if tx
+                            .send(Block::compute(sys, grid, start, block_len))
+                            .is_err()
+                        {
                             break; // the tracker stopped
                         }
                     }
@@ -199,9 +203,19 @@ impl Block {
     /// (decomposing the whole grid up front was measured slower).
     const LEN: usize = 64;
 
-    /// The block from grid index `start`.
-    fn compute<S: SpeedSystem>(sys: &S, grid: &[f64], start: usize) -> Block {
-        let end = (start + Self::LEN).min(grid.len());
+    /// Grid speeds per block for `n` states: [`Block::LEN`], or fewer where
+    /// a block would hold more than about 16 MB (per speed: the right and
+    /// left eigenvectors, `2 n^2` complex numbers, and the correlation
+    /// matrix, `n^2` reals: `40 n^2` bytes). Up to five blocks are alive at
+    /// once (one being tracked, one queued and one being computed per
+    /// worker): with 64-speed blocks a 204-state sweep peaked at 453 MB.
+    fn len(n: usize) -> usize {
+        (16_000_000 / (40 * n * n).max(1)).clamp(4, Self::LEN)
+    }
+
+    /// The block from grid index `start`, of [`Block::len`] speeds.
+    fn compute<S: SpeedSystem>(sys: &S, grid: &[f64], start: usize, len: usize) -> Block {
+        let end = (start + len).min(grid.len());
         let eig: Vec<_> = grid[start..end]
             .iter()
             .map(|&v| Some(eig_of(sys, v).map(|x| x.1)))

@@ -19,7 +19,7 @@
 //!
 //! **Budget.** Bisection is also bounded per sweep
 //! ([`TrackOptions::max_total_refinements`], by default
-//! [`default_refinement_budget`]: 8 per grid step plus 128). Once the budget
+//! [`default_refinement_budget`]: 16 per grid step plus 128). Once the budget
 //! is spent, weak steps are accepted as they are and recorded, and the
 //! result says so ([`Tracking::budget_exhausted`]): where eigenvector
 //! correlation means nothing at any step size (eigenvectors that turn
@@ -53,13 +53,13 @@ impl Default for TrackOptions {
     }
 }
 
-/// The default bisection budget of a sweep over `grid_points` speeds: 8
+/// The default bisection budget of a sweep over `grid_points` speeds: 16
 /// per grid step plus 128. The shipped aircraft need far less (mAEWing2's
-/// 1001-speed sweep bisects 57 times); the dense spectrum of the 25-mode
-/// random aircraft (`flexdyn::testing`) about 6.5 per step at a 2 kt step;
-/// a step that needs the full depth 8 costs 255.
+/// 1001-speed sweep bisects 57 times); the dense spectra of the random
+/// aircraft (`flexdyn::testing`) at a 2 kt step 6.6 (25 modes) and 12 (50
+/// modes) per step; a step that needs the full depth 8 costs 255.
 pub fn default_refinement_budget(grid_points: usize) -> usize {
-    8 * grid_points.saturating_sub(1) + 128
+    16 * grid_points.saturating_sub(1) + 128
 }
 
 /// All eigenvalues of a matrix family followed over speed.
