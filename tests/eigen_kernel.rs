@@ -96,7 +96,9 @@ fn check_contract(a: &DMatrix<f64>, e: &Eigen, label: &str) -> f64 {
             let (p, q) = if lam.im > 0.0 { (i, i + 1) } else { (i - 1, i) };
             assert!(
                 e.values[p].im > 0.0 && e.values[q] == e.values[p].conj(),
-                "{label}"
+                "{label}: pair {p} {q}: {} {}",
+                e.values[p],
+                e.values[q]
             );
             assert_eq!(
                 e.right.column(q),
@@ -482,6 +484,34 @@ proptest! {
                 prop_assert!(cond > 1e7, "defective, but faer's eigenvectors have cond {:e}", cond);
             }
             Err(err) => prop_assert!(false, "{}", err),
+        }
+    }
+}
+
+/// Two identical, decoupled oscillators beside a short-period block: a
+/// double complex pair whose 2x2 Schur pivot is a determinant of rounding
+/// size. The substituted vector once came out with residual 0.5; the
+/// residual check now sends it to the fallback. Both kernels must meet the
+/// contract (residuals, `W V = I`).
+#[test]
+fn exactly_repeated_complex_pair_both_kernels() {
+    // (not w = 1: the eigenvector entries eta, etadot then tie in modulus
+    // and "largest entry" is decided by rounding)
+    for w in [2.0 * std::f64::consts::PI * 7.0, 3.0, 250.0] {
+        let mut a = DMatrix::zeros(6, 6);
+        a[(0, 0)] = -1.2;
+        a[(0, 1)] = 1.0;
+        a[(1, 0)] = -30.0;
+        a[(1, 1)] = -2.0;
+        for k in 0..2 {
+            let r = 2 + 2 * k;
+            a[(r, r + 1)] = 1.0;
+            a[(r + 1, r)] = -w * w;
+            a[(r + 1, r + 1)] = -2.0 * 0.02 * w;
+        }
+        for kernel in [Kernel::Small, Kernel::Faer] {
+            let e = with(kernel, &a).expect("eigen");
+            check_contract(&a, &e, &format!("twins w = {w}, {kernel:?}"));
         }
     }
 }

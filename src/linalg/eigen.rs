@@ -192,7 +192,8 @@ impl EigenWorkspace {
                 Ok(()) => {
                     let (wr, wi) = (&self.schur.wr, &self.schur.wi);
                     self.vectors.order_values(wr, wi, scale, out);
-                    schur_vectors(&self.schur, tnorm, &mut self.vectors, out)
+                    let guarded = schur_vectors(&self.schur, tnorm, &mut self.vectors, out);
+                    self.residual_check(a, scale, tnorm, out) || guarded
                 }
                 // (the unblocked QR gave up: faer's blocked one may not)
                 Err(_) if kernel == Kernel::Auto => {
@@ -211,6 +212,43 @@ impl EigenWorkspace {
         Ok(())
     }
 
+    /// Marks the representatives whose right vector has a residual
+    /// `||A v - lambda v||` above `1e-8 ||A||_F` (`v` of unit norm) as
+    /// failed, for the fallback. The substitution's own checks see perturbed
+    /// pivots only; at an exactly repeated complex pair an unperturbed but
+    /// tiny 2x2 pivot (Cramer's rule on a determinant of rounding size)
+    /// gives a vector that is not an eigenvector (found with two identical,
+    /// decoupled modes: residual 0.5). `O(n^2)` per vector, a few per cent of
+    /// the QR's `O(n^3)`.
+    fn residual_check(&mut self, a: &DMatrix<f64>, scale: f64, tnorm: f64, out: &Eigen) -> bool {
+        // (on the power-of-2 scaled matrix, as the QR: no overflow)
+        let n = a.nrows();
+        let tol = 1e-8 * tnorm.max(f64::MIN_POSITIVE);
+        let vw = &mut self.vectors;
+        let mut any = false;
+        for j in 0..vw.reps.len() {
+            if vw.failed[j] {
+                continue;
+            }
+            let c0 = vw.pos[j].0;
+            let lam = out.values[c0] * scale;
+            let v = out.right.column(c0);
+            let mut r2 = 0.0;
+            for i in 0..n {
+                let mut s = -lam * v[i];
+                for k in 0..n {
+                    s += v[k] * (a[(i, k)] * scale);
+                }
+                r2 += s.norm_sqr();
+            }
+            if !(r2.sqrt() <= tol) {
+                vw.failed[j] = true;
+                any = true;
+            }
+        }
+        any
+    }
+
     /// Representatives whose vectors failed the checks (repeated
     /// eigenvalues): a right vector by inverse iteration on `A`; and then,
     /// for any reason to fall back (also a perturbed pivot, or a close pair
@@ -224,7 +262,17 @@ impl EigenWorkspace {
             }
             let (c0, c1) = vw.pos[j];
             let lam = out.values[c0];
-            let x = inverse_iteration(a, lam, scale, j)?;
+            let mut x = inverse_iteration(a, lam, scale, j)?;
+            // the Eigen convention: largest entry real and positive
+            let big = x
+                .iter()
+                .copied()
+                .max_by(|p, q| p.norm().total_cmp(&q.norm()))
+                .unwrap_or(Complex::new(1.0, 0.0));
+            if big.norm() > 0.0 {
+                let f = big.conj() / big.norm();
+                x.iter_mut().for_each(|z| *z *= f);
+            }
             for k in 0..a.nrows() {
                 out.right[(k, c0)] = x[k];
                 if rep.two {

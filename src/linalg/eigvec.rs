@@ -92,18 +92,26 @@ impl VecWork {
         // the unscaled one may overflow or underflow; a power-of-2 scale
         // keeps the order)
         let key = |z: Complex<f64>| (z.norm_sqr(), z.re, -z.im);
+        // (sorted by representative, each pair's conjugate right after its
+        // Im > 0 member: sorting the two members separately would put
+        // exactly repeated pairs as lambda, lambda, conj, conj)
         for (j, r) in self.reps.iter().enumerate() {
             self.order.push((key(r.lam), j, false));
-            if r.two {
-                self.order.push((key(r.lam.conj()), j, true));
-            }
         }
         self.order.sort_unstable_by(|x, y| {
             x.0.partial_cmp(&y.0)
                 .unwrap_or(std::cmp::Ordering::Equal)
                 .then(x.1.cmp(&y.1))
-                .then(x.2.cmp(&y.2))
         });
+        let mut k = 0;
+        while k < self.order.len() {
+            let (key_k, j, _) = self.order[k];
+            if self.reps[j].two {
+                self.order.insert(k + 1, (key_k, j, true));
+                k += 1;
+            }
+            k += 1;
+        }
         self.pos.clear();
         self.pos.resize(self.reps.len(), (0, 0));
         out.values.clear();
