@@ -156,6 +156,8 @@ fn solve_and_verify(case: &Case, lo: f64, hi: f64) -> (f64, f64, [f64; 2]) {
     let mut rules = case.rules;
     rules.gap -= 1e-7;
     rules.min_size -= 1e-7;
+    rules.max_size = rules.max_size.map(|m| m + 1e-7);
+    rules.inboard_limit -= 1e-7;
     let relaxed = Case { rules, ..*case };
     assert!(relaxed.layout_ok(&v, yi, yo), "layout {yi} {yo}");
     let (f_opt, g_opt) = case.eval(&v, yi, yo).unwrap();

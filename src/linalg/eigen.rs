@@ -241,7 +241,7 @@ impl EigenWorkspace {
                 }
                 r2 += s.norm_sqr();
             }
-            if !(r2.sqrt() <= tol) {
+            if r2.is_nan() || r2.sqrt() > tol {
                 vw.failed[j] = true;
                 any = true;
             }
