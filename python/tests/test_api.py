@@ -2,8 +2,10 @@
 checks (finite differences, a modified file), errors with kind and field,
 batches in order, pickling."""
 
+import json
 import pickle
 import re
+import subprocess
 
 import numpy as np
 import pytest
@@ -18,9 +20,13 @@ OUTS = ["short_period.zeta", "aeroelastic_1.frequency_hz", "residue(q,delta_4,ae
 RANGE = "30kt..150kt"
 
 
-def test_load_params_values(aircraft, maewing2):
+def test_load_params_values(aircraft, maewing2, server_bin):
     names = aircraft.params()
-    assert len(names) == 89 and names[4] == "mass.iyy"
+    # the same registry, in the same order, as the CLI's `flexdyn params`
+    cli = json.loads(
+        subprocess.run([server_bin, "params", maewing2, "--json"], check=True, capture_output=True, text=True).stdout
+    )
+    assert names == [p["name"] for p in cli["params"]] and names[4] == "mass.iyy"
     assert aircraft.name == "mAEWing2" and aircraft.units == "us"
     # values straight from the file's text
     text = open(maewing2).read()
