@@ -23,6 +23,7 @@
 mod crossing;
 pub mod ks;
 mod lift;
+pub mod predict;
 mod sweep;
 mod system;
 pub mod track;

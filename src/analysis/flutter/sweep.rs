@@ -3,6 +3,7 @@
 //! neighbouring speeds, refined in parallel.
 
 use super::crossing::{refine_crossing, Refined};
+use super::predict;
 use super::track;
 use super::{
     Branch, Direction, FlutterError, FlutterSweep, InstabilityPoint, PointEigen, PointKind,
@@ -43,6 +44,7 @@ pub fn sweep<S: SpeedSystem + Sync>(
     // otherwise compete with spinning idle workers.)
     let workers = rayon::current_num_threads().max(1);
     let block_len = Block::len(e0.len());
+    let predictor = opts.track.predictor;
     let t = std::thread::scope(|scope| {
         let grid = &grid;
         let channels: Vec<std::sync::mpsc::Receiver<Block>> = (0..workers)
@@ -52,7 +54,7 @@ pub fn sweep<S: SpeedSystem + Sync>(
                     let starts = (0..grid.len()).step_by(block_len).skip(w).step_by(workers);
                     for start in starts {
                         if tx
-                            .send(Block::compute(sys, grid, start, block_len))
+                            .send(Block::compute(sys, grid, start, block_len, predictor))
                             .is_err()
                         {
                             break; // the tracker stopped
@@ -65,7 +67,16 @@ pub fn sweep<S: SpeedSystem + Sync>(
         let pre = std::cell::RefCell::new(Prefetch::new(sys, grid, channels));
         let mut eig_at = |v: f64| pre.borrow_mut().eigen(v);
         let mut corr_at = |from: f64, to: f64| pre.borrow_mut().correlation(from, to);
-        track::track_with(grid, &mut eig_at, &mut corr_at, &opts.track, progress)
+        let mut link_at =
+            |from: f64, e0: &Eigen, to: f64, e1: &Eigen| pre.borrow_mut().link(from, e0, to, e1);
+        track::track_with(
+            grid,
+            &mut eig_at,
+            &mut corr_at,
+            &mut link_at,
+            &opts.track,
+            progress,
+        )
     })?;
     let n = e0.len();
     // Names from the identification at the first speed (paper Tables 5, 10).
@@ -189,13 +200,17 @@ pub fn sweep<S: SpeedSystem + Sync>(
     })
 }
 
-/// Decompositions and neighbour correlations of a block of grid speeds.
+/// Decompositions, neighbour correlations and predictor matches of a
+/// block of grid speeds.
 struct Block {
     /// Grid index of `eig[0]`.
     start: usize,
     eig: Vec<Option<Result<Eigen, FlutterError>>>,
     /// `corr[i]`: from grid speed `start + i` to `start + i + 1`.
     corr: Vec<Option<DMatrix<f64>>>,
+    /// `link[i]`: the predictor match of the same step (`None`: ambiguous,
+    /// not computed, or taken).
+    link: Vec<Option<Vec<usize>>>,
 }
 
 impl Block {
@@ -206,19 +221,34 @@ impl Block {
     /// Grid speeds per block for `n` states: [`Block::LEN`], or fewer where
     /// a block would hold more than about 16 MB (per speed: the right and
     /// left eigenvectors, `2 n^2` complex numbers, and the correlation
-    /// matrix, `n^2` reals: `40 n^2` bytes). Up to five blocks are alive at
+    /// matrix, `n^2` reals: `40 n^2` bytes; the state matrices are dropped
+    /// once the block's matches are made). Up to five blocks are alive at
     /// once (one being tracked, one queued and one being computed per
     /// worker): with 64-speed blocks a 204-state sweep peaked at 453 MB.
     fn len(n: usize) -> usize {
         (16_000_000 / (40 * n * n).max(1)).clamp(4, Self::LEN)
     }
 
-    /// The block from grid index `start`, of [`Block::len`] speeds.
-    fn compute<S: SpeedSystem>(sys: &S, grid: &[f64], start: usize, len: usize) -> Block {
+    /// The block from grid index `start`, of [`Block::len`] speeds (with
+    /// `predictor`: the matches of its steps too, the curvature of each from
+    /// the second difference of the state matrices at the grid speeds
+    /// around it).
+    fn compute<S: SpeedSystem>(
+        sys: &S,
+        grid: &[f64],
+        start: usize,
+        len: usize,
+        predictor: bool,
+    ) -> Block {
         let end = (start + len).min(grid.len());
+        let mut mats: Vec<Option<DMatrix<f64>>> = Vec::with_capacity(end - start);
         let eig: Vec<_> = grid[start..end]
             .iter()
-            .map(|&v| Some(eig_of(sys, v).map(|x| x.1)))
+            .map(|&v| {
+                let r = eig_of(sys, v);
+                mats.push(r.as_ref().ok().map(|x| x.0.clone()));
+                Some(r.map(|x| x.1))
+            })
             .collect();
         let corr = eig
             .windows(2)
@@ -229,7 +259,51 @@ impl Block {
                 _ => None,
             })
             .collect();
-        Block { start, eig, corr }
+        let link = if predictor {
+            // state matrices one grid speed beyond each end (the curvature
+            // of the first and last steps)
+            let outside = |k: Option<usize>| {
+                k.and_then(|k| grid.get(k))
+                    .and_then(|&v| sys.matrix(v).ok())
+            };
+            let before = outside(start.checked_sub(1));
+            let after = outside(Some(end));
+            let mat = |k: usize| -> Option<&DMatrix<f64>> {
+                if k + 1 == start {
+                    before.as_ref()
+                } else if k == end {
+                    after.as_ref()
+                } else {
+                    mats.get(k.wrapping_sub(start))?.as_ref()
+                }
+            };
+            (start..end.saturating_sub(1))
+                .map(|k| {
+                    let (i, j) = (k - start, k + 1 - start);
+                    let (Some(Ok(e0)), Some(Ok(e1))) = (&eig[i], &eig[j]) else {
+                        return None;
+                    };
+                    let (a0, a1) = (mat(k)?, mat(k + 1)?);
+                    // A(V_k-1) - 2 A(V_k) + A(V_k+1), or the one centred
+                    // at V_k+1 at the start of the grid (about A'' h^2)
+                    let (p, q, r) = if k > 0 {
+                        (mat(k - 1)?, a0, a1)
+                    } else {
+                        (a0, a1, mat(k + 2)?)
+                    };
+                    let curv = p - q * 2.0 + r;
+                    predict::predictor_match(e0, a0, e1, a1, &curv)
+                })
+                .collect()
+        } else {
+            vec![]
+        };
+        Block {
+            start,
+            eig,
+            corr,
+            link,
+        }
     }
 
     fn contains(&self, k: usize) -> bool {
@@ -248,6 +322,24 @@ struct Prefetch<'a, S> {
     workers: Vec<std::sync::mpsc::Receiver<Block>>,
     /// Worker of the next block.
     next: usize,
+}
+
+/// The predictor match of a step off the prefetched blocks (bisection
+/// sub-steps, steps across block ends): the state matrices at both ends and
+/// at the midpoint are assembled here, the curvature is
+/// `4 (A0 - 2 A_mid + A1)` (about `A'' h^2`, as on the grid).
+fn link_assembled<S: SpeedSystem>(
+    sys: &S,
+    from: f64,
+    e0: &Eigen,
+    to: f64,
+    e1: &Eigen,
+) -> Option<Vec<usize>> {
+    let a0 = sys.matrix(from).ok()?;
+    let a1 = sys.matrix(to).ok()?;
+    let am = sys.matrix(0.5 * (from + to)).ok()?;
+    let curv = (&a0 - am * 2.0 + &a1) * 4.0;
+    predict::predictor_match(e0, &a0, e1, &a1, &curv)
 }
 
 impl<'a, S: SpeedSystem> Prefetch<'a, S> {
@@ -289,6 +381,20 @@ impl<'a, S: SpeedSystem> Prefetch<'a, S> {
             }
         }
         eig_of(self.sys, v).map(|x| x.1)
+    }
+
+    fn link(&mut self, from: f64, e0: &Eigen, to: f64, e1: &Eigen) -> Option<Vec<usize>> {
+        let grid_step = (|| {
+            let i = *self.position.get(&from.to_bits())?;
+            let j = *self.position.get(&to.to_bits())?;
+            let b = self.block.as_mut()?;
+            (j == i + 1 && b.contains(i) && b.contains(j)).then_some(i - b.start)
+        })();
+        match grid_step {
+            // computed by the worker (None there: ambiguous)
+            Some(i) => self.block.as_mut()?.link.get_mut(i)?.take(),
+            None => link_assembled(self.sys, from, e0, to, e1),
+        }
     }
 
     fn correlation(&mut self, from: f64, to: f64) -> Option<DMatrix<f64>> {

@@ -1,6 +1,17 @@
 //! Mode tracking across speed: every eigenvalue is followed individually
-//! from low to high speed by correlating eigenvectors of neighbouring
-//! speeds, with a unique assignment and adaptive step refinement.
+//! from low to high speed, by first-order prediction where it is
+//! unambiguous, else by correlating eigenvectors of neighbouring speeds,
+//! with a unique assignment and adaptive step refinement.
+//!
+//! **Prediction.** With [`TrackOptions::predictor`] (the default), a step
+//! is first matched by [`super::predict::predictor_match`]: every
+//! eigenvalue predicted to the next speed by `d lambda = w dA v / (w v)`
+//! from both ends, accepted where the prediction error (estimated from the
+//! two ends' derivatives) is small against the separation of the
+//! eigenvalues. Only the steps it calls ambiguous go through the
+//! correlation, assignment and bisection below (a bisected step's halves
+//! are tried by prediction first again). The correlation of the matched
+//! pair is still recorded (the branch confidence).
 //!
 //! **Correlation.** With `W(V_k) = V(V_k)^-1` (left eigenvectors as rows,
 //! unit-norm right eigenvectors), a right eigenvector `v_j(V_k+1)` is
@@ -41,6 +52,10 @@ pub struct TrackOptions {
     /// Bisection points allowed per sweep, all steps together; `None`:
     /// [`default_refinement_budget`] of the grid.
     pub max_total_refinements: Option<usize>,
+    /// Match steps by first-order prediction where it is unambiguous
+    /// (module docs); `false`: eigenvector correlation at every step (the
+    /// tracker before issue 12).
+    pub predictor: bool,
 }
 
 impl Default for TrackOptions {
@@ -49,6 +64,7 @@ impl Default for TrackOptions {
             min_correlation: 0.8,
             max_refinements: 8,
             max_total_refinements: None,
+            predictor: true,
         }
     }
 }
@@ -168,8 +184,22 @@ pub fn track(
     opts: &TrackOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Tracking, FlutterError> {
-    track_with(grid, eig_at, &mut |_, _| None, opts, progress)
+    track_with(
+        grid,
+        eig_at,
+        &mut |_, _| None,
+        &mut |_, _, _, _| None,
+        opts,
+        progress,
+    )
 }
+
+/// The predictor match of a step (`result[i] = j`: pair `i` of the
+/// decomposition at `from` continues as pair `j` of the one at `to`), or
+/// `None` where it is ambiguous or unavailable (the step then goes by
+/// correlation). Arguments: `from`, its decomposition, `to`, its
+/// decomposition.
+pub type LinkAt<'a> = dyn FnMut(f64, &Eigen, f64, &Eigen) -> Option<Vec<usize>> + 'a;
 
 /// Correlation matrix between the decompositions at two speeds, if already
 /// known (`None`: the tracker computes it).
@@ -177,11 +207,13 @@ pub type CorrelationAt<'a> = dyn FnMut(f64, f64) -> Option<DMatrix<f64>> + 'a;
 
 /// [`track`], taking the correlation of a step from `corr_at(from, to)`
 /// when it has it (the sweep computes those of neighbouring grid speeds in
-/// parallel, together with the decompositions).
+/// parallel, together with the decompositions), and the predictor match
+/// from `link_at` (consulted when [`TrackOptions::predictor`] is set).
 pub fn track_with(
     grid: &[f64],
     eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
     corr_at: &mut CorrelationAt<'_>,
+    link_at: &mut LinkAt<'_>,
     opts: &TrackOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Tracking, FlutterError> {
@@ -209,54 +241,80 @@ pub fn track_with(
         prev: None,
     };
     for (k, &s) in grid.iter().enumerate().skip(1) {
-        head = step(head, s, None, 0, eig_at, corr_at, opts, &mut out)?;
+        let mut src = Sources {
+            eig_at: &mut *eig_at,
+            corr_at: &mut *corr_at,
+            link_at: &mut *link_at,
+        };
+        head = step(head, s, None, 0, &mut src, opts, &mut out)?;
         progress(k, grid.len());
     }
     Ok(out)
 }
 
+/// Where the tracker gets decompositions, correlations and predictor
+/// matches.
+struct Sources<'s, 'a, 'b, 'c> {
+    eig_at: &'s mut (dyn FnMut(f64) -> Result<Eigen, FlutterError> + 'a),
+    corr_at: &'s mut CorrelationAt<'b>,
+    link_at: &'s mut LinkAt<'c>,
+}
+
 /// One step of the tracker from `head` to speed `to`, whose decomposition
 /// is `known` if a weak step already computed it.
-#[allow(clippy::too_many_arguments)]
 fn step(
     head: Head,
     to: f64,
     known: Option<Eigen>,
     depth: usize,
-    eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
-    corr_at: &mut CorrelationAt<'_>,
+    src: &mut Sources<'_, '_, '_, '_>,
     opts: &TrackOptions,
     out: &mut Tracking,
 ) -> Result<Head, FlutterError> {
     let can_refine = depth < opts.max_refinements && out.refinements < out.refinement_budget;
     let bisect = |head: Head,
                   known: Option<Eigen>,
-                  eig_at: &mut dyn FnMut(f64) -> Result<Eigen, FlutterError>,
-                  corr_at: &mut CorrelationAt<'_>,
+                  src: &mut Sources<'_, '_, '_, '_>,
                   out: &mut Tracking|
      -> Result<Head, FlutterError> {
         let mid = 0.5 * (head.speed + to);
         out.refinements += 1;
-        let h = step(head, mid, None, depth + 1, eig_at, corr_at, opts, out)?;
-        step(h, to, known, depth + 1, eig_at, corr_at, opts, out)
+        let h = step(head, mid, None, depth + 1, src, opts, out)?;
+        step(h, to, known, depth + 1, src, opts, out)
     };
     let from_grid = known.is_none();
-    let e1 = match known.map_or_else(|| eig_at(to), Ok) {
+    let e1 = match known.map_or_else(|| (src.eig_at)(to), Ok) {
         Ok(e) => e,
         // A (nearly) defective matrix exactly at this speed: step around it.
-        Err(FlutterError::Eigen { .. }) if can_refine => {
-            return bisect(head, None, eig_at, corr_at, out)
-        }
+        Err(FlutterError::Eigen { .. }) if can_refine => return bisect(head, None, src, out),
         Err(err) => return Err(err),
     };
     let n = head.perm.len();
     let c = from_grid
-        .then(|| corr_at(head.speed, to))
+        .then(|| (src.corr_at)(head.speed, to))
         .flatten()
         .unwrap_or_else(|| correlation_matrix(&head.eig, &e1));
-    // predictor per branch
+    // last values per branch
     let last: Vec<Complex<f64>> = head.perm.iter().map(|&i| head.eig.values[i]).collect();
-    // (no predictor on the first step: eigenvector correlation alone)
+    if opts.predictor {
+        if let Some(m) = (src.link_at)(head.speed, &head.eig, to, &e1) {
+            out.speeds.push(to);
+            let assign: Vec<usize> = head.perm.iter().map(|&i| m[i]).collect();
+            for b in 0..n {
+                let j = assign[b];
+                out.values[b].push(e1.values[j]);
+                out.index[b].push(j);
+                out.correlation[b].push(c[(head.perm[b], j)]);
+            }
+            return Ok(Head {
+                speed: to,
+                eig: e1,
+                perm: assign,
+                prev: Some((head.speed, last)),
+            });
+        }
+    }
+    // linear predictor per branch (no predictor on the first step: eigenvector correlation alone)
     let pred: Option<Vec<Complex<f64>>> = match &head.prev {
         Some((sp, vp)) if head.speed > *sp => Some(
             last.iter()
@@ -282,7 +340,7 @@ fn step(
         .map(|b| score[(b, assign[b])])
         .fold(f64::INFINITY, f64::min);
     if worst < opts.min_correlation && can_refine {
-        return bisect(head, Some(e1), eig_at, corr_at, out);
+        return bisect(head, Some(e1), src, out);
     }
     if worst < opts.min_correlation {
         out.weak_steps.push(to);
