@@ -1,5 +1,7 @@
 //! Flutter benchmarks on mAEWing2: the 30-120 kt sweep with mode tracking
-//! (1001 speeds), and the BFF point with its full parameter gradient.
+//! (1001 speeds; with the default predictor-matched tracker and with the
+//! eigenvector-correlation tracker, `TrackOptions::predictor` off), and the
+//! BFF point with its full parameter gradient.
 //!
 //! `cargo bench --bench flutter -- --warm-up-time 1 --measurement-time 3`
 
@@ -22,6 +24,16 @@ fn benches(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 flutter(black_box(&v), ModelKind::Elastic, &opts, &mut |_, _| {}).expect("sweep")
+            })
+        },
+    );
+    let mut corr = opts;
+    corr.track.predictor = false;
+    c.bench_function(
+        "maewing2 sweep 30-120 kt, 1001 speeds, correlation tracker",
+        |b| {
+            b.iter(|| {
+                flutter(black_box(&v), ModelKind::Elastic, &corr, &mut |_, _| {}).expect("sweep")
             })
         },
     );

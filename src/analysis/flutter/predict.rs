@@ -84,8 +84,11 @@ fn nearest(values: &[Complex<f64>], p: Complex<f64>) -> (usize, f64, f64) {
 /// (module docs). `curvature` is a second difference of the family at the
 /// step's scale (`A(V-h) - 2 A(V) + A(V+h)`, about `A'' h^2`): the
 /// prediction follows the straight path from `a0` to `a1`, which the family
-/// leaves by up to `|curvature| / 8`; its effect on every eigenvalue
-/// (first order, `|w curvature v / (w v)|`) is added to the error estimate.
+/// leaves by up to `|curvature| / 8`; a bound of its effect on every
+/// eigenvalue (first order, `|w C v / (w v)| <= |C|_F |w| |v| / |w v|`, the
+/// eigenvalue's condition number times the Frobenius norm: `O(n^2)`, where
+/// the exact first-order term would be another `O(n^3)` product) is added
+/// to the error estimate.
 pub fn predictor_match(
     e0: &Eigen,
     a0: &DMatrix<f64>,
@@ -105,7 +108,19 @@ pub fn predictor_match(
     let da = a1 - a0;
     let dl0 = first_order_changes(e0, &da);
     let dl1 = first_order_changes(e1, &da);
-    let bend = first_order_changes(e0, curvature);
+    let curv_norm = curvature.norm();
+    let bend: Vec<f64> = (0..n)
+        .map(|i| {
+            let (mut w2, mut v2, mut wv) = (0.0, 0.0, Complex::new(0.0, 0.0));
+            for k in 0..n {
+                let (w, v) = (e0.left[(i, k)], e0.right[(k, i)]);
+                w2 += w.norm_sqr();
+                v2 += v.norm_sqr();
+                wv += w * v;
+            }
+            curv_norm * (w2 * v2).sqrt() / wv.norm()
+        })
+        .collect();
     let scale = e0.values.iter().map(|z| z.norm()).fold(1.0, f64::max);
     // rounding floor of the eigenvalues: a consistent prediction is never
     // asked to be sharper than this
@@ -118,7 +133,7 @@ pub fn predictor_match(
             return None;
         }
         let (j, d1, d2) = nearest(&e1.values, p);
-        let err = (dl0[i] - dl1[j]).norm() + d1 + bend[i].norm() + floor;
+        let err = (dl0[i] - dl1[j]).norm() + d1 + bend[i] + floor;
         if !(d2 > MARGIN * err) || std::mem::replace(&mut taken[j], true) {
             return None;
         }
