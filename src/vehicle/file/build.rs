@@ -1,0 +1,357 @@
+//! Step 4 of loading: validate the deserialized file and build the
+//! [`Vehicle<f64>`] with the record of which fields were given.
+
+use super::*;
+
+pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
+    let err = |path: &str, message: String| InputError::Field {
+        file: file.into(),
+        path: path.into(),
+        message,
+    };
+    let mass = match (raw.mass.weight, raw.mass.mass) {
+        (Some(w), None) => MassSpec::Weight(w),
+        (None, Some(m)) => MassSpec::Mass(m),
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "mass",
+                "give either `weight` or `mass`, not both".into(),
+            ))
+        }
+        (None, None) => {
+            return Err(err(
+                "mass.weight",
+                "missing: give `weight` or `mass`".into(),
+            ))
+        }
+    };
+    let air = match (raw.flight.altitude, raw.flight.density) {
+        (Some(h), None) => Air::Altitude(h),
+        (None, Some(d)) => Air::Density(d),
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "flight",
+                "give either `altitude` or `density`, not both".into(),
+            ))
+        }
+        (None, None) => {
+            return Err(err(
+                "flight.altitude",
+                "missing: give `altitude` (ISA) or `density`".into(),
+            ))
+        }
+    };
+    // Which derivatives the models use (README "Geometry").
+    let r = &raw.rigid;
+    let tables_given = [r.CL_alpha, r.CL_q, r.CM_alpha, r.CM_q]
+        .iter()
+        .any(Option::is_some)
+        || raw
+            .controls
+            .iter()
+            .any(|c| c.CL.is_some() || c.CM.is_some())
+        || raw
+            .modes
+            .iter()
+            .any(|m| m.CL_eta.is_some() || m.CQ_alpha.is_some());
+    let source =
+        match &raw.geometry {
+            None => None,
+            Some(g) => Some(match g.source() {
+                Some(s) => s,
+                None if tables_given => return Err(err(
+                    "geometry.derivatives",
+                    "the file has both geometry and derivative tables: say which the models use \
+                     (`derivatives = \"geometry\"` or `\"tables\"`)"
+                        .into(),
+                )),
+                None => DerivativeSource::Geometry,
+            }),
+        };
+    let derive = source == Some(DerivativeSource::Geometry);
+    let why = if raw.geometry.is_some() {
+        " with geometry.derivatives = \"tables\""
+    } else {
+        " (or a [geometry] section to derive it from)"
+    };
+    let mut given: Vec<String> = Vec::new();
+    let need = |given: &mut Vec<String>,
+                path: String,
+                x: Option<f64>,
+                derived: bool|
+     -> Result<f64, InputError> {
+        match x {
+            Some(v) => {
+                given.push(path);
+                Ok(v)
+            }
+            None if derived => Ok(0.0),
+            None => Err(err(&path, format!("missing (required{why})"))),
+        }
+    };
+    let flap_controls: Vec<String> = raw
+        .geometry
+        .as_ref()
+        .map(|g| g.flaps.iter().map(|f| f.control.clone()).collect())
+        .unwrap_or_default();
+    let mut controls: Vec<Control<f64>> = Vec::with_capacity(raw.controls.len());
+    for (j, c) in raw.controls.into_iter().enumerate() {
+        let flap = derive && flap_controls.contains(&c.name);
+        let (min_deg, max_deg) = deflection_limits(&err, j, c.min_deg, c.max_deg)?;
+        controls.push(Control {
+            min_deg,
+            max_deg,
+            cl: need(&mut given, format!("controls[{j}].CL"), c.CL, flap)?,
+            cm: need(&mut given, format!("controls[{j}].CM"), c.CM, flap)?,
+            cd: match c.CD {
+                Some(v) => {
+                    given.push(format!("controls[{j}].CD"));
+                    v
+                }
+                None => 0.0,
+            },
+            name: c.name,
+            description: c.description,
+        });
+    }
+    if let Some(n) = &raw.name {
+        check_label(n, false).map_err(|m| err("name", m))?;
+    }
+    if let Some(d) = &raw.description {
+        check_label(d, true).map_err(|m| err("description", m))?;
+    }
+    for (j, c) in controls.iter().enumerate() {
+        check_control_name(&c.name).map_err(|m| err(&format!("controls[{j}].name"), m))?;
+        if let Some(d) = &c.description {
+            check_label(d, true).map_err(|m| err(&format!("controls[{j}].description"), m))?;
+        }
+        if controls[..j].iter().any(|o| o.name == c.name) {
+            return Err(err(
+                &format!("controls[{j}].name"),
+                format!("duplicate control name `{}`", c.name),
+            ));
+        }
+    }
+    // flaps whose control is not listed define it (geometry-derived only)
+    for (k, name) in flap_controls.iter().enumerate() {
+        if controls.iter().any(|c| &c.name == name) {
+            continue;
+        }
+        if !derive {
+            return Err(err(
+                &format!("geometry.flaps[{k}].control"),
+                format!(
+                    "no control named `{name}` in [[controls]] (with derivatives = \"tables\" every flap needs one)"
+                ),
+            ));
+        }
+        controls.push(Control {
+            name: name.clone(),
+            description: Some(format!("flap pair geometry.flaps[{k}]")),
+            cl: 0.0,
+            cd: 0.0,
+            cm: 0.0,
+            min_deg: crate::vehicle::DEFAULT_MIN_DEG,
+            max_deg: crate::vehicle::DEFAULT_MAX_DEG,
+        });
+    }
+    let n_controls = controls.len();
+    let n_modes = raw.modes.len();
+    let flap_of: Vec<bool> = controls
+        .iter()
+        .map(|c| derive && flap_controls.contains(&c.name))
+        .collect();
+    for (i, m) in raw.modes.iter().enumerate() {
+        if let Some(n) = &m.name {
+            check_label(n, false).map_err(|e| err(&format!("modes[{i}].name"), e))?;
+        }
+        if let Some(d) = &m.description {
+            check_label(d, true).map_err(|e| err(&format!("modes[{i}].description"), e))?;
+        }
+    }
+    // a mode's pitch slope is given, or follows from its shape
+    let without: Vec<String> = raw
+        .modes
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.pitch_slope.is_none() && m.shape.is_none())
+        .map(|(i, _)| format!("modes[{i}]"))
+        .collect();
+    if !without.is_empty() && without.len() < n_modes {
+        return Err(err(
+            &format!("{}.pitch_slope", without[0]),
+            format!(
+                "missing on {} while other modes give it (or a shape): the centerbody outputs q_cb and \
+                 theta_cb (Eq. 48) need `pitch_slope` on every mode (or on none)",
+                without.join(", ")
+            ),
+        ));
+    }
+    let mut modes = Vec::with_capacity(n_modes);
+    for (i, m) in raw.modes.into_iter().enumerate() {
+        let p = |f: &str| format!("modes[{i}].{f}");
+        let cl_eta = need(&mut given, p("CL_eta"), m.CL_eta, derive)?;
+        let cl_etadot = need(&mut given, p("CL_etadot"), m.CL_etadot, derive)?;
+        let cm_eta = need(&mut given, p("CM_eta"), m.CM_eta, derive)?;
+        let cm_etadot = need(&mut given, p("CM_etadot"), m.CM_etadot, derive)?;
+        let cq_alpha = need(&mut given, p("CQ_alpha"), m.CQ_alpha, derive)?;
+        let cq_q = need(&mut given, p("CQ_q"), m.CQ_q, derive)?;
+        let mut arrays = Vec::with_capacity(3);
+        for (field, v, want, what, derived) in [
+            ("CQ_eta", m.CQ_eta, n_modes, "modes", derive),
+            ("CQ_etadot", m.CQ_etadot, n_modes, "modes", derive),
+            (
+                "CQ_delta",
+                m.CQ_delta,
+                n_controls,
+                "controls",
+                flap_of.iter().all(|f| *f),
+            ),
+        ] {
+            let v = match v {
+                Some(v) => {
+                    given.extend((0..v.len()).map(|j| format!("modes[{i}].{field}[{j}]")));
+                    v
+                }
+                None if derived => vec![0.0; want],
+                None if field == "CQ_delta" && !derive => Vec::new(),
+                None => {
+                    return Err(err(
+                        &p(field),
+                        format!("missing (required for the controls without a flap{why})"),
+                    ))
+                }
+            };
+            if v.len() != want {
+                return Err(err(
+                    &p(field),
+                    format!("expected {want} values (one per {what}), found {}", v.len()),
+                ));
+            }
+            arrays.push(v);
+        }
+        let cq_delta = arrays.pop().unwrap_or_default();
+        let cq_etadot = arrays.pop().unwrap_or_default();
+        let cq_eta = arrays.pop().unwrap_or_default();
+        if derive && m.shape.is_none() {
+            return Err(err(
+                &p("shape"),
+                "missing (required with geometry-derived derivatives)".into(),
+            ));
+        }
+        let shape = m.shape.map(|s| s.build(m.pitch_slope.is_some()));
+        let pitch_slope = match (m.pitch_slope, &shape) {
+            (Some(v), _) => Some(v),
+            // follows from the shape (aero::derive sets it)
+            (None, Some(_)) if derive => Some(0.0),
+            // tables: the shape's twist at the centerline, once
+            (None, Some(sh)) if sh.y.len() == sh.twist.len() && !sh.y.is_empty() => Some(
+                crate::aero::virtual_work::interpolate(&sh.y, &sh.twist, &0.0),
+            ),
+            (None, _) => None,
+        };
+        modes.push(Mode {
+            name: m.name.unwrap_or_else(|| format!("mode {}", i + 1)),
+            frequency_hz: m.frequency_hz,
+            damping: m.damping,
+            generalized_mass: m.generalized_mass,
+            cl_eta,
+            cl_etadot,
+            cm_eta,
+            cm_etadot,
+            cq_alpha,
+            cq_q,
+            cq_0: m.CQ_0,
+            cq_eta,
+            cq_etadot,
+            cq_delta,
+            pitch_slope,
+            shape,
+        });
+    }
+    let r = raw.rigid;
+    let rigid = Rigid {
+        cl_alpha: need(&mut given, "rigid.CL_alpha".into(), r.CL_alpha, derive)?,
+        cl_q: need(&mut given, "rigid.CL_q".into(), r.CL_q, derive)?,
+        cm_alpha: need(&mut given, "rigid.CM_alpha".into(), r.CM_alpha, derive)?,
+        cm_q: need(&mut given, "rigid.CM_q".into(), r.CM_q, derive)?,
+        cd_0: r.CD_0,
+        cd_alpha: r.CD_alpha,
+        cd_q: r.CD_q,
+        cl_0: r.CL_0,
+        cm_0: r.CM_0,
+    };
+    let geometry = match (raw.geometry, source) {
+        (Some(g), Some(s)) => Some(g.build(file, s)?),
+        _ => None,
+    };
+    let names: Vec<String> = controls.iter().map(|c| c.name.clone()).collect();
+    let feedback = raw
+        .feedback
+        .into_iter()
+        .enumerate()
+        .map(|(l, f)| f.build(file, l, &names))
+        .collect::<Result<Vec<_>, _>>()?;
+    let v = Vehicle {
+        name: raw.name.unwrap_or_else(|| "aircraft".into()),
+        units: raw.units,
+        elastic_rates: raw.elastic_rates,
+        reference: Reference {
+            area: raw.reference.area,
+            chord: raw.reference.chord,
+            span: raw.reference.span,
+        },
+        mass: MassProps {
+            mass,
+            iyy: raw.mass.iyy,
+        },
+        flight: Flight {
+            speed: raw.flight.speed,
+            air,
+        },
+        rigid,
+        controls,
+        modes,
+        geometry,
+        feedback,
+    };
+    validate(&v).map_err(|(path, message)| err(&path, message))?;
+    if let Some(g) = &v.geometry {
+        let shapes: Vec<_> = v.modes.iter().map(|m| m.shape.as_ref()).collect();
+        crate::vehicle::geometry::check(g, &shapes)
+            .map_err(|(path, message)| err(&path, message))?;
+    }
+    Ok(Tabulated { vehicle: v, given })
+}
+
+/// A control's deflection limits `min_deg`, `max_deg` (defaults
+/// [`crate::vehicle::DEFAULT_MIN_DEG`], [`crate::vehicle::DEFAULT_MAX_DEG`]): finite, within
+/// +-90 deg, `min_deg <= max_deg`.
+fn deflection_limits(
+    err: &impl Fn(&str, String) -> InputError,
+    j: usize,
+    min: Option<f64>,
+    max: Option<f64>,
+) -> Result<(f64, f64), InputError> {
+    let lo = min.unwrap_or(crate::vehicle::DEFAULT_MIN_DEG);
+    let hi = max.unwrap_or(crate::vehicle::DEFAULT_MAX_DEG);
+    for (field, x) in [("min_deg", lo), ("max_deg", hi)] {
+        if !(x.is_finite() && (-90.0..=90.0).contains(&x)) {
+            return Err(err(
+                &format!("controls[{j}].{field}"),
+                format!("expected a deflection limit in degrees within -90 to 90, found {x}"),
+            ));
+        }
+    }
+    if lo > hi {
+        return Err(err(
+            &format!("controls[{j}].min_deg"),
+            format!(
+                "expected min_deg <= max_deg, found min_deg = {} > max_deg = {}",
+                sig(lo, 4),
+                sig(hi, 4)
+            ),
+        ));
+    }
+    Ok((lo, hi))
+}
