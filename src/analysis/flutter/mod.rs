@@ -7,8 +7,9 @@
 //! `C_L0 = W / (qbar S)` (docs/CONVENTIONS.md, in `X_alpha` and `Z_u`) changes
 //! with speed because assembly uses the swept speed.
 //!
-//! - [`mod@track`]: every eigenvalue followed by eigenvector correlation, unique
-//!   (Hungarian) assignment and adaptive bisection of weak steps.
+//! - [`mod@track`]: every eigenvalue followed by first-order prediction
+//!   ([`predict`]) where it is unambiguous, else by eigenvector correlation,
+//!   unique (Hungarian) assignment and adaptive bisection of weak steps.
 //! - Instability points: every crossing of `Re lambda = 0` on every branch,
 //!   oscillatory (flutter) or real (divergence), refined by safeguarded
 //!   Newton on `Re lambda(V)` with the exact derivative

@@ -62,6 +62,12 @@ pub fn first_order_changes(e: &Eigen, da: &DMatrix<f64>) -> Vec<Complex<f64>> {
         .collect()
 }
 
+/// Whether a rival candidate at distance `d` is clearly apart from a
+/// prediction of error `err` (false for NaN: ambiguous).
+fn separated(d: f64, err: f64) -> bool {
+    d > MARGIN * err
+}
+
 /// Nearest and second-nearest distance from `p` to `values` (index of the
 /// nearest).
 fn nearest(values: &[Complex<f64>], p: Complex<f64>) -> (usize, f64, f64) {
@@ -84,11 +90,11 @@ fn nearest(values: &[Complex<f64>], p: Complex<f64>) -> (usize, f64, f64) {
 /// (module docs). `curvature` is a second difference of the family at the
 /// step's scale (`A(V-h) - 2 A(V) + A(V+h)`, about `A'' h^2`): the
 /// prediction follows the straight path from `a0` to `a1`, which the family
-/// leaves by up to `|curvature| / 8`; a bound of its effect on every
-/// eigenvalue (first order, `|w C v / (w v)| <= |C|_F |w| |v| / |w v|`, the
-/// eigenvalue's condition number times the Frobenius norm: `O(n^2)`, where
-/// the exact first-order term would be another `O(n^3)` product) is added
-/// to the error estimate.
+/// leaves by up to `|curvature| / 8`; its effect on every eigenvalue
+/// (first order, `|w C v / (w v)|`) is added to the error estimate. (The
+/// `O(n^2)` bound `|C|_F |w| |v| / |w v|` instead of this third product was
+/// measured far too loose: at 50 random modes it left 649 of the 674
+/// bisections of the correlation tracker.)
 pub fn predictor_match(
     e0: &Eigen,
     a0: &DMatrix<f64>,
@@ -108,19 +114,7 @@ pub fn predictor_match(
     let da = a1 - a0;
     let dl0 = first_order_changes(e0, &da);
     let dl1 = first_order_changes(e1, &da);
-    let curv_norm = curvature.norm();
-    let bend: Vec<f64> = (0..n)
-        .map(|i| {
-            let (mut w2, mut v2, mut wv) = (0.0, 0.0, Complex::new(0.0, 0.0));
-            for k in 0..n {
-                let (w, v) = (e0.left[(i, k)], e0.right[(k, i)]);
-                w2 += w.norm_sqr();
-                v2 += v.norm_sqr();
-                wv += w * v;
-            }
-            curv_norm * (w2 * v2).sqrt() / wv.norm()
-        })
-        .collect();
+    let bend = first_order_changes(e0, curvature);
     let scale = e0.values.iter().map(|z| z.norm()).fold(1.0, f64::max);
     // rounding floor of the eigenvalues: a consistent prediction is never
     // asked to be sharper than this
@@ -133,13 +127,13 @@ pub fn predictor_match(
             return None;
         }
         let (j, d1, d2) = nearest(&e1.values, p);
-        let err = (dl0[i] - dl1[j]).norm() + d1 + bend[i] + floor;
-        if !(d2 > MARGIN * err) || std::mem::replace(&mut taken[j], true) {
+        let err = (dl0[i] - dl1[j]).norm() + d1 + bend[i].norm() + floor;
+        if !separated(d2, err) || std::mem::replace(&mut taken[j], true) {
             return None;
         }
         let q = e1.values[j] - dl1[j];
         let (ib, _, b2) = nearest(&e0.values, q);
-        if ib != i || !(b2 > MARGIN * err) {
+        if ib != i || !separated(b2, err) {
             return None;
         }
         out.push(j);
