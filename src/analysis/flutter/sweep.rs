@@ -44,7 +44,6 @@ pub fn sweep<S: SpeedSystem + Sync>(
     // otherwise compete with spinning idle workers.)
     let workers = rayon::current_num_threads().max(1);
     let block_len = Block::len(e0.len());
-    let predictor = opts.track.predictor;
     let t = std::thread::scope(|scope| {
         let grid = &grid;
         let channels: Vec<std::sync::mpsc::Receiver<Block>> = (0..workers)
@@ -54,7 +53,7 @@ pub fn sweep<S: SpeedSystem + Sync>(
                     let starts = (0..grid.len()).step_by(block_len).skip(w).step_by(workers);
                     for start in starts {
                         if tx
-                            .send(Block::compute(sys, grid, start, block_len, predictor))
+                            .send(Block::compute(sys, grid, start, block_len))
                             .is_err()
                         {
                             break; // the tracker stopped
@@ -200,17 +199,13 @@ pub fn sweep<S: SpeedSystem + Sync>(
     })
 }
 
-/// Decompositions, neighbour correlations and predictor matches of a
-/// block of grid speeds.
+/// Decompositions and neighbour correlations of a block of grid speeds.
 struct Block {
     /// Grid index of `eig[0]`.
     start: usize,
     eig: Vec<Option<Result<Eigen, FlutterError>>>,
     /// `corr[i]`: from grid speed `start + i` to `start + i + 1`.
     corr: Vec<Option<DMatrix<f64>>>,
-    /// `link[i]`: the predictor match of the same step (`None`: ambiguous,
-    /// not computed, or taken).
-    link: Vec<Option<Vec<usize>>>,
 }
 
 impl Block {
@@ -221,34 +216,19 @@ impl Block {
     /// Grid speeds per block for `n` states: [`Block::LEN`], or fewer where
     /// a block would hold more than about 16 MB (per speed: the right and
     /// left eigenvectors, `2 n^2` complex numbers, and the correlation
-    /// matrix, `n^2` reals: `40 n^2` bytes; the state matrices are dropped
-    /// once the block's matches are made). Up to five blocks are alive at
+    /// matrix, `n^2` reals: `40 n^2` bytes). Up to five blocks are alive at
     /// once (one being tracked, one queued and one being computed per
     /// worker): with 64-speed blocks a 204-state sweep peaked at 453 MB.
     fn len(n: usize) -> usize {
         (16_000_000 / (40 * n * n).max(1)).clamp(4, Self::LEN)
     }
 
-    /// The block from grid index `start`, of [`Block::len`] speeds (with
-    /// `predictor`: the matches of its steps too, the curvature of each from
-    /// the second difference of the state matrices at the grid speeds
-    /// around it).
-    fn compute<S: SpeedSystem>(
-        sys: &S,
-        grid: &[f64],
-        start: usize,
-        len: usize,
-        predictor: bool,
-    ) -> Block {
+    /// The block from grid index `start`, of [`Block::len`] speeds.
+    fn compute<S: SpeedSystem>(sys: &S, grid: &[f64], start: usize, len: usize) -> Block {
         let end = (start + len).min(grid.len());
-        let mut mats: Vec<Option<DMatrix<f64>>> = Vec::with_capacity(end - start);
         let eig: Vec<_> = grid[start..end]
             .iter()
-            .map(|&v| {
-                let r = eig_of(sys, v);
-                mats.push(r.as_ref().ok().map(|x| x.0.clone()));
-                Some(r.map(|x| x.1))
-            })
+            .map(|&v| Some(eig_of(sys, v).map(|x| x.1)))
             .collect();
         let corr = eig
             .windows(2)
@@ -259,51 +239,7 @@ impl Block {
                 _ => None,
             })
             .collect();
-        let link = if predictor {
-            // state matrices one grid speed beyond each end (the curvature
-            // of the first and last steps)
-            let outside = |k: Option<usize>| {
-                k.and_then(|k| grid.get(k))
-                    .and_then(|&v| sys.matrix(v).ok())
-            };
-            let before = outside(start.checked_sub(1));
-            let after = outside(Some(end));
-            let mat = |k: usize| -> Option<&DMatrix<f64>> {
-                if k + 1 == start {
-                    before.as_ref()
-                } else if k == end {
-                    after.as_ref()
-                } else {
-                    mats.get(k.wrapping_sub(start))?.as_ref()
-                }
-            };
-            (start..end.saturating_sub(1))
-                .map(|k| {
-                    let (i, j) = (k - start, k + 1 - start);
-                    let (Some(Ok(e0)), Some(Ok(e1))) = (&eig[i], &eig[j]) else {
-                        return None;
-                    };
-                    let (a0, a1) = (mat(k)?, mat(k + 1)?);
-                    // A(V_k-1) - 2 A(V_k) + A(V_k+1), or the one centred
-                    // at V_k+1 at the start of the grid (about A'' h^2)
-                    let (p, q, r) = if k > 0 {
-                        (mat(k - 1)?, a0, a1)
-                    } else {
-                        (a0, a1, mat(k + 2)?)
-                    };
-                    let curv = p - q * 2.0 + r;
-                    predict::predictor_match(e0, a0, e1, a1, &curv)
-                })
-                .collect()
-        } else {
-            vec![]
-        };
-        Block {
-            start,
-            eig,
-            corr,
-            link,
-        }
+        Block { start, eig, corr }
     }
 
     fn contains(&self, k: usize) -> bool {
@@ -324,10 +260,9 @@ struct Prefetch<'a, S> {
     next: usize,
 }
 
-/// The predictor match of a step off the prefetched blocks (bisection
-/// sub-steps, steps across block ends): the state matrices at both ends and
-/// at the midpoint are assembled here, the curvature is
-/// `4 (A0 - 2 A_mid + A1)` (about `A'' h^2`, as on the grid).
+/// The predictor match of a step (asked for only where the correlation is
+/// weak): the state matrices at both ends and at the midpoint are assembled
+/// here, the curvature is `4 (A0 - 2 A_mid + A1)` (about `A'' h^2`).
 fn link_assembled<S: SpeedSystem>(
     sys: &S,
     from: f64,
@@ -384,17 +319,7 @@ impl<'a, S: SpeedSystem> Prefetch<'a, S> {
     }
 
     fn link(&mut self, from: f64, e0: &Eigen, to: f64, e1: &Eigen) -> Option<Vec<usize>> {
-        let grid_step = (|| {
-            let i = *self.position.get(&from.to_bits())?;
-            let j = *self.position.get(&to.to_bits())?;
-            let b = self.block.as_mut()?;
-            (j == i + 1 && b.contains(i) && b.contains(j)).then_some(i - b.start)
-        })();
-        match grid_step {
-            // computed by the worker (None there: ambiguous)
-            Some(i) => self.block.as_mut()?.link.get_mut(i)?.take(),
-            None => link_assembled(self.sys, from, e0, to, e1),
-        }
+        link_assembled(self.sys, from, e0, to, e1)
     }
 
     fn correlation(&mut self, from: f64, to: f64) -> Option<DMatrix<f64>> {

@@ -4,14 +4,17 @@
 //! with a unique assignment and adaptive step refinement.
 //!
 //! **Prediction.** With [`TrackOptions::predictor`] (the default), a step
-//! is first matched by [`super::predict::predictor_match`]: every
+//! whose correlation assignment (below) is weak is matched by
+//! [`super::predict::predictor_match`] before it is bisected: every
 //! eigenvalue predicted to the next speed by `d lambda = w dA v / (w v)`
 //! from both ends, accepted where the prediction error (estimated from the
 //! two ends' derivatives) is small against the separation of the
-//! eigenvalues. Only the steps it calls ambiguous go through the
-//! correlation, assignment and bisection below (a bisected step's halves
-//! are tried by prediction first again). The correlation of the matched
-//! pair is still recorded (the branch confidence).
+//! eigenvalues. Only the steps it calls ambiguous are bisected (a bisected
+//! step's halves are again assigned by correlation, then prediction).
+//! Steps the correlation settles go as before the predictor (measured: on
+//! mAEWing2's 1001-speed sweep predicting every step cost 32 ms against
+//! 22 ms). The correlation of the matched pair is recorded either way (the
+//! branch confidence).
 //!
 //! **Correlation.** With `W(V_k) = V(V_k)^-1` (left eigenvectors as rows,
 //! unit-norm right eigenvectors), a right eigenvector `v_j(V_k+1)` is
@@ -296,24 +299,6 @@ fn step(
         .unwrap_or_else(|| correlation_matrix(&head.eig, &e1));
     // last values per branch
     let last: Vec<Complex<f64>> = head.perm.iter().map(|&i| head.eig.values[i]).collect();
-    if opts.predictor {
-        if let Some(m) = (src.link_at)(head.speed, &head.eig, to, &e1) {
-            out.speeds.push(to);
-            let assign: Vec<usize> = head.perm.iter().map(|&i| m[i]).collect();
-            for b in 0..n {
-                let j = assign[b];
-                out.values[b].push(e1.values[j]);
-                out.index[b].push(j);
-                out.correlation[b].push(c[(head.perm[b], j)]);
-            }
-            return Ok(Head {
-                speed: to,
-                eig: e1,
-                perm: assign,
-                prev: Some((head.speed, last)),
-            });
-        }
-    }
     // linear predictor per branch (no predictor on the first step: eigenvector correlation alone)
     let pred: Option<Vec<Complex<f64>>> = match &head.prev {
         Some((sp, vp)) if head.speed > *sp => Some(
@@ -339,6 +324,24 @@ fn step(
     let worst = (0..n)
         .map(|b| score[(b, assign[b])])
         .fold(f64::INFINITY, f64::min);
+    if worst < opts.min_correlation && opts.predictor {
+        if let Some(m) = (src.link_at)(head.speed, &head.eig, to, &e1) {
+            out.speeds.push(to);
+            let assign: Vec<usize> = head.perm.iter().map(|&i| m[i]).collect();
+            for b in 0..n {
+                let j = assign[b];
+                out.values[b].push(e1.values[j]);
+                out.index[b].push(j);
+                out.correlation[b].push(c[(head.perm[b], j)]);
+            }
+            return Ok(Head {
+                speed: to,
+                eig: e1,
+                perm: assign,
+                prev: Some((head.speed, last)),
+            });
+        }
+    }
     if worst < opts.min_correlation && can_refine {
         return bisect(head, Some(e1), src, out);
     }
