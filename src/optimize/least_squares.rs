@@ -9,7 +9,7 @@
 use super::kkt::KktResidual;
 use super::problem::{EvalError, OptimizeError, Variable};
 use super::solution::{
-    opt_bound, Evaluations, IterationRecord, ObjectiveReport, Solution, Status, VariableReport,
+    free_variable_reports, Evaluations, IterationRecord, ObjectiveReport, Solution, Status,
 };
 use argmin::core::observers::{Observe, ObserverMode};
 use argmin::core::{Executor, IterState, Jacobian, Operator, State, TerminationReason, KV};
@@ -321,19 +321,7 @@ pub fn least_squares<P: LeastSquaresProblem>(
             initial: norm0 * norm0,
             final_value: statistics.sum_of_squares,
         },
-        variables: vars
-            .iter()
-            .enumerate()
-            .map(|(j, v)| VariableReport {
-                name: v.name.clone(),
-                initial: x0[j],
-                value: x[j],
-                lower: opt_bound(v.lower),
-                upper: opt_bound(v.upper),
-                multiplier: 0.0,
-                active: false,
-            })
-            .collect(),
+        variables: free_variable_reports(&vars, &x0, &x),
         x,
         constraints: vec![],
         kkt: KktResidual {

@@ -157,3 +157,24 @@ pub struct Solution {
 pub(crate) fn opt_bound(b: f64) -> Option<f64> {
     b.is_finite().then_some(b)
 }
+
+/// Variable reports of an unconstrained (bound-free in the solver's sense)
+/// run: no multipliers, nothing active.
+pub(crate) fn free_variable_reports(
+    vars: &[super::problem::Variable],
+    x0: &[f64],
+    x: &[f64],
+) -> Vec<VariableReport> {
+    vars.iter()
+        .zip(x0.iter().zip(x))
+        .map(|(v, (&initial, &value))| VariableReport {
+            name: v.name.clone(),
+            initial,
+            value,
+            lower: opt_bound(v.lower),
+            upper: opt_bound(v.upper),
+            multiplier: 0.0,
+            active: false,
+        })
+        .collect()
+}

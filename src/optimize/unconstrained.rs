@@ -5,7 +5,7 @@
 use super::kkt::KktResidual;
 use super::problem::{validate_start, EvalError, NlpProblem, OptimizeError};
 use super::solution::{
-    opt_bound, Evaluations, IterationRecord, ObjectiveReport, Solution, Status, VariableReport,
+    free_variable_reports, Evaluations, IterationRecord, ObjectiveReport, Solution, Status,
 };
 use argmin::core::observers::{Observe, ObserverMode};
 use argmin::core::{CostFunction, Executor, Gradient, IterState, State, TerminationReason, KV};
@@ -220,19 +220,7 @@ pub fn minimize_lbfgs<P: NlpProblem>(
             initial: f0,
             final_value: f,
         },
-        variables: vars
-            .iter()
-            .enumerate()
-            .map(|(j, v)| VariableReport {
-                name: v.name.clone(),
-                initial: x0[j],
-                value: x[j],
-                lower: opt_bound(v.lower),
-                upper: opt_bound(v.upper),
-                multiplier: 0.0,
-                active: false,
-            })
-            .collect(),
+        variables: free_variable_reports(&vars, &x0, &x),
         x,
         constraints: vec![],
         kkt: KktResidual {
