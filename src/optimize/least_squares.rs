@@ -321,7 +321,7 @@ pub fn least_squares<P: LeastSquaresProblem>(
             initial: norm0 * norm0,
             final_value: statistics.sum_of_squares,
         },
-        variables: free_variable_reports(&vars, &x0, &x),
+        variables: free_variable_reports(&vars, x0, &x),
         x,
         constraints: vec![],
         kkt: KktResidual {
