@@ -60,6 +60,11 @@ impl EffortProblem {
         Ok(p)
     }
 
+    /// The objective's divisor: `||K||_F^2` at the start (1 when that is 0).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
     pub fn inner(&self) -> &DesignProblem {
         &self.inner
     }

@@ -113,6 +113,9 @@ impl OptimizeDoc {
         if let Some(f) = &self.final_flutter {
             f.write_plots(&dir.join("final_design"))?;
         }
+        if let Some(f) = &self.feedback {
+            f.write_files(dir)?;
+        }
         Ok(())
     }
 }

@@ -3,6 +3,9 @@
 //! documents the result, [`files`] writes its history, charts and the
 //! final aircraft file.
 
+pub mod feedback;
+mod feedback_report;
+mod fields;
 pub mod files;
 mod report;
 pub mod run;

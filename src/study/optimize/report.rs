@@ -160,6 +160,9 @@ impl OptimizeDoc {
             md.push_str(&fl.points_table().to_markdown());
             md.push_str("\n\n![V-g of the final design](final_design/v_g.svg)\n\n");
         }
+        if let Some(f) = &self.feedback {
+            md.push_str(&f.markdown());
+        }
         md.push_str(&format!(
             "History: `optimize_history.csv`. ![convergence](optimize_convergence.svg)\n\n\
              ![design variables](optimize_variables.svg)\n\nFinal design: `{}`.\n\n",

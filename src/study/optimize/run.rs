@@ -7,8 +7,9 @@ use super::spec::{Built, Method, OptimizeSpec};
 use crate::evaluate::{Output, SpeedRange};
 use crate::optimize::{
     check_derivatives_fd, least_squares, minimize_lbfgs, minimize_sqp, CheckpointOptions,
-    DerivativeCheck, DesignObjective, DesignResiduals, Evaluations, FitStatistics, IterationRecord,
-    LbfgsOptions, LeastSquaresOptions, Solution, SqpObserver, SqpOptions, SqpSettings,
+    DerivativeCheck, DesignObjective, DesignResiduals, EffortProblem, Evaluations, FitStatistics,
+    IterationRecord, LbfgsOptions, LeastSquaresOptions, Solution, SqpObserver, SqpOptions,
+    SqpSettings,
 };
 use crate::study::flutter::{flutter_doc, FlutterDoc, SpeedUnit};
 use crate::vehicle::Vehicle;
@@ -143,6 +144,9 @@ pub struct OptimizeDoc {
     /// The final design's flutter sweep (when an output needs a sweep).
     #[serde(skip)]
     pub final_flutter: Option<FlutterDoc>,
+    /// `[optimize.suppression]`: open and closed loop, margins, gain schedule.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<super::feedback::FeedbackDoc>,
     /// The final design as aircraft-file TOML.
     #[serde(skip)]
     pub aircraft_toml: String,
@@ -188,9 +192,19 @@ pub fn run(
     let built = spec.build(file, v)?;
     let p = &built.problem;
     let z0 = p.z0();
-    let check = check_derivatives_fd(p, &z0, None)
-        .map_err(|e| err("derivative check at the start point", e))?;
-    let (sol, fit_stats) = solve(&built, &z0, options)?;
+    let effort = match built.effort {
+        true => Some(EffortProblem::new(p.clone()).map_err(|e| err("feedback effort", e))?),
+        false => None,
+    };
+    let check = match &effort {
+        Some(e) => check_derivatives_fd(e, &z0, None),
+        None => check_derivatives_fd(p, &z0, None),
+    }
+    .map_err(|e| err("derivative check at the start point", e))?;
+    let (sol, fit_stats) = solve(&built, effort.as_ref(), &z0, options)?;
+    let objective_scale = effort
+        .as_ref()
+        .map_or(p.objective_scale(), EffortProblem::scale);
     let x = match built.method {
         Method::GaussNewton => sol.x.clone(),
         _ => p.to_physical(&sol.x),
@@ -226,6 +240,11 @@ pub fn run(
         x.iter().zip(vars).map(|(x, v)| x / v.scale).collect(),
     );
     let objective = match p.objective() {
+        _ if effort.is_some() => ObjectiveDoc {
+            name: super::feedback::EFFORT.into(),
+            initial: effort_value(effort.as_ref(), &x0),
+            final_value: effort_value(effort.as_ref(), &x),
+        },
         DesignObjective::DesignChange => ObjectiveDoc {
             name: "design_change".into(),
             initial: start.design_change,
@@ -252,7 +271,7 @@ pub fn run(
                 value: end.constraints[i],
                 lower: opt(c.lower),
                 upper: opt(c.upper),
-                multiplier: r.multiplier * p.objective_scale() / c.norm(),
+                multiplier: r.multiplier * objective_scale / c.norm(),
                 active: r.active,
             });
         }
@@ -264,13 +283,19 @@ pub fn run(
                 value: end.linear[k],
                 lower: opt(l.lower),
                 upper: opt(l.upper),
-                multiplier: r.multiplier * p.objective_scale() / b,
+                multiplier: r.multiplier * objective_scale / b,
                 active: r.active,
             });
         }
     }
     let mut outputs = Vec::new();
-    if let (Some(a), Some(b)) = (start.objective_output, end.objective_output) {
+    if effort.is_some() {
+        outputs.push(OutputRow {
+            name: objective.name.clone(),
+            initial: objective.initial,
+            final_value: objective.final_value,
+        });
+    } else if let (Some(a), Some(b)) = (start.objective_output, end.objective_output) {
         outputs.push(OutputRow {
             name: objective.name.clone(),
             initial: a,
@@ -323,6 +348,10 @@ pub fn run(
         }
         None => None,
     };
+    let feedback = match &built.feedback {
+        Some(plan) => Some(super::feedback::feedback_doc(&built, plan, v, &final_v)?),
+        None => None,
+    };
     let header = format!(
         "Written by flexdyn {} (`[optimize]` of {file}): the design of {} with the \
          optimized variables\n{}\nStatus: {}, {} iterations.",
@@ -355,6 +384,7 @@ pub fn run(
         history: sol.history.clone(),
         scaled,
         final_flutter,
+        feedback,
         aircraft_toml: crate::vehicle::write::to_toml(&final_v, &header),
         checkpoint: None,
     };
@@ -362,8 +392,13 @@ pub fn run(
     Ok((doc, md))
 }
 
+fn effort_value(e: Option<&EffortProblem>, x: &[f64]) -> f64 {
+    e.map_or(f64::NAN, |e| e.effort(x).0)
+}
+
 fn solve(
     built: &Built,
+    effort: Option<&EffortProblem>,
     z0: &[f64],
     options: RunOptions,
 ) -> Result<(Solution, Option<FitStatistics>), Error> {
@@ -383,10 +418,11 @@ fn solve(
                 max_iterations: built.max_iterations,
                 checkpoint: options.checkpoint,
             };
-            Ok((
-                minimize_sqp(p, z0, &o, options.observers).map_err(opt_err)?,
-                None,
-            ))
+            let sol = match effort {
+                Some(e) => minimize_sqp(e, z0, &o, options.observers),
+                None => minimize_sqp(p, z0, &o, options.observers),
+            };
+            Ok((sol.map_err(opt_err)?, None))
         }
         Method::Lbfgs => {
             let mut o = LbfgsOptions {

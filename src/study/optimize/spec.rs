@@ -3,13 +3,15 @@
 //! its checks: every error names the file, the field, what was expected
 //! and, for names, the nearest valid one.
 
-use crate::evaluate::{parse_speed, Design, Output};
+use super::feedback::EFFORT;
+use super::fields::{check_range, field, nearest_hint, output, quantity, speed_at};
+use crate::evaluate::Design;
 use crate::model::ModelKind;
 use crate::optimize::{
     DesignObjective, DesignProblem, HessianMode, LinearConstraint, OutputConstraint,
 };
 use crate::vehicle::file::Section;
-use crate::vehicle::{InputError, Vehicle};
+use crate::vehicle::Vehicle;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -44,6 +46,8 @@ pub struct OptimizeSpec {
     pub linear: Vec<LinearSpec>,
     #[serde(default)]
     pub residuals: Vec<ResidualSpec>,
+    /// `[optimize.suppression]`: the flutter-suppression report of a loop.
+    pub suppression: Option<super::feedback::FeedbackSpec>,
 }
 
 fn elastic() -> String {
@@ -135,8 +139,10 @@ pub(crate) const OPTIMIZE_KEYS: Section = Section {
         "constraints",
         "linear",
         "residuals",
+        "suppression",
     ],
     children: &[
+        ("suppression", &super::feedback::FEEDBACK_KEYS),
         ("variables", &VARIABLE_KEYS),
         ("objective", &OBJECTIVE_KEYS),
         ("constraints", &CONSTRAINT_KEYS),
@@ -185,72 +191,12 @@ pub struct Built {
     /// outputs (targets as both bounds) and its objective is unused.
     pub problem: DesignProblem,
     pub residuals: Vec<Residual>,
-}
-
-/// An `InputError::Field` of `optimize.<path>`.
-fn field(file: &str, path: impl Into<String>, message: impl Into<String>) -> crate::Error {
-    InputError::Field {
-        file: file.to_string(),
-        path: match path.into() {
-            p if p.is_empty() => "optimize".to_string(),
-            p => format!("optimize.{p}"),
-        },
-        message: message.into(),
-    }
-    .into()
-}
-
-fn nearest_hint(name: &str, valid: &[&str]) -> String {
-    match crate::vehicle::file::nearest(name, valid) {
-        Some(n) => format!(" (did you mean `{n}`?)"),
-        None => format!("; expected one of: {}", valid.join(", ")),
-    }
-}
-
-/// A bound or speed: a number in file units, or text with a speed unit.
-fn quantity(v: &Vehicle<f64>, q: &Quantity) -> Result<f64, String> {
-    let x = match q {
-        Quantity::Number(x) => *x,
-        Quantity::Text(t) => parse_speed(t, v.units).map_err(|e| {
-            format!(
-                "{e}; a number is in file units, text takes a speed unit (`80kt`, `120fps`, `30m/s`)"
-            )
-        })?,
-    };
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(format!("expected a finite number, found {x}"))
-    }
-}
-
-fn output(file: &str, path: String, text: &str) -> Result<Output, crate::Error> {
-    text.parse::<Output>().map_err(|e| {
-        field(
-            file,
-            path,
-            format!(
-                "`{}`: {e} (output syntax: README, \"Outputs of the evaluation path\")",
-                crate::fmt::printable(text, 80)
-            ),
-        )
-    })
-}
-
-fn speed_at(
-    file: &str,
-    v: &Vehicle<f64>,
-    path: String,
-    at: &Option<Quantity>,
-) -> Result<Option<f64>, crate::Error> {
-    at.as_ref()
-        .map(|q| {
-            let s = quantity(v, q).map_err(|m| field(file, path.clone(), m))?;
-            crate::vehicle::plausible::check_speed(v, s)
-                .map_err(|m| field(file, path.clone(), m))?;
-            Ok(s)
-        })
-        .transpose()
+    /// `minimize = "feedback_effort"`: the objective is `||K||_F^2`
+    /// ([`crate::optimize::EffortProblem`] over `problem`, whose own
+    /// objective is then the first constraint's output, unused).
+    pub effort: bool,
+    /// `[optimize.suppression]`, checked.
+    pub feedback: Option<super::feedback::FeedbackPlan>,
 }
 
 impl OptimizeSpec {
@@ -380,14 +326,15 @@ impl OptimizeSpec {
                     ))
                 }
                 (Some(m), None) if m == "design_change" => DesignObjective::DesignChange,
+                (Some(m), None) if m == EFFORT => DesignObjective::Feasibility,
                 (Some(m), None) => {
                     DesignObjective::Minimize(output(file, "objective.minimize".into(), m)?)
                 }
-                (None, Some(m)) if m == "design_change" => {
+                (None, Some(m)) if m == "design_change" || m == EFFORT => {
                     return Err(field(
                         file,
                         "objective.maximize",
-                        "`design_change` can only be minimized",
+                        format!("`{m}` can only be minimized"),
                     ))
                 }
                 (None, Some(m)) => {
@@ -540,9 +487,40 @@ impl OptimizeSpec {
                 upper: l.upper.unwrap_or(f64::INFINITY),
             });
         }
+        let effort =
+            method != Method::GaussNewton && matches!(objective, DesignObjective::Feasibility);
+        let objective = match (effort, constraints.first()) {
+            (false, _) => objective,
+            (true, _) if method != Method::Sqp => {
+                return Err(field(
+                    file,
+                    "objective.minimize",
+                    "`feedback_effort` is solved by `method = \"sqp\"`",
+                ))
+            }
+            (true, None) => {
+                return Err(field(
+                    file,
+                    "objective.minimize",
+                    "`feedback_effort` without constraints is minimized by gain 0: give \
+                     [[optimize.constraints]] (e.g. a `ks_damping` margin over a range)",
+                ))
+            }
+            // the inner objective (unused) shares the first constraint's evaluation
+            (true, Some(c)) => DesignObjective::Minimize(c.output.clone()),
+        };
+        let feedback = self
+            .suppression
+            .as_ref()
+            .map(|f| f.plan(file, v, &constraints))
+            .transpose()?;
         let problem = DesignProblem::new(design, model, objective, constraints)
             .and_then(|p| p.with_linear(linear))
             .map_err(|e| field(file, "", e.to_string()))?;
+        if effort {
+            crate::optimize::EffortProblem::new(problem.clone())
+                .map_err(|e| field(file, "objective.minimize", e.to_string()))?;
+        }
         if hessian == HessianMode::Exact && !problem.has_hessian() {
             return Err(field(
                 file,
@@ -565,32 +543,8 @@ impl OptimizeSpec {
             hessian,
             problem,
             residuals,
+            effort,
+            feedback,
         })
-    }
-}
-
-/// Sweep outputs need a range; others must not have one.
-fn check_range(
-    file: &str,
-    v: &Vehicle<f64>,
-    o: &Output,
-    range: &Option<String>,
-    path: String,
-) -> Result<(), crate::Error> {
-    match (o.needs_range(), range) {
-        (true, None) => Err(field(
-            file,
-            path,
-            format!("`{o}` is a sweep output: give `range = \"30kt..150kt\"`"),
-        )),
-        (false, Some(_)) => Err(field(
-            file,
-            path,
-            format!("`{o}` is not a sweep output: remove `range`"),
-        )),
-        (true, Some(r)) => crate::evaluate::SpeedRange::parse(r, v.units)
-            .map(|_| ())
-            .map_err(|e| field(file, path, e.to_string())),
-        (false, None) => Ok(()),
     }
 }
