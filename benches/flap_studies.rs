@@ -2,6 +2,8 @@
 //! (pitch flap `delta_4`, maximize the short-period residue with the first
 //! aeroelastic residue <= 20) and one feedback optimization on mAEWing2
 //! (minimum-effort `q_cb` loop with a KS damping margin over 40..100 kt).
+//! The whole `studies/maewing2_suppression.toml` study (`optimize_study`:
+//! solve, report sweeps, margins and gain schedule) is the third case.
 //! `cargo bench --bench flap_studies`; iteration counts are printed first.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -82,6 +84,15 @@ fn bench(c: &mut Criterion) {
     );
     g.bench_function("maewing2_min_effort_feedback", |b| {
         b.iter(|| minimize_sqp(black_box(&feedback), &z0, &opts, vec![]).expect("solves"))
+    });
+    // the whole study file: solve, derivative check, open/closed-loop
+    // sweeps, margins at 4 speeds and the 5-point gain schedule
+    let study = flexdyn::study::load("studies/maewing2_suppression.toml").expect("study loads");
+    g.bench_function("maewing2_suppression_study", |b| {
+        b.iter(|| {
+            flexdyn::study::optimize::optimize_study(black_box(&study), Default::default())
+                .expect("study runs")
+        })
     });
     g.finish();
 }

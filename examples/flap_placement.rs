@@ -13,13 +13,15 @@
 //! the residues before and after, the planform with the optimal layout
 //! and the FEM mode node lines (`planform_<case>.svg`), and residue bars.
 
-use flexdyn::evaluate::{evaluate, Design, Output, Request};
+use flexdyn::evaluate::Design;
 use flexdyn::model::ModelKind;
 use flexdyn::optimize::{
     minimize_sqp, placement_problem, DesignObjective, FlapLayoutRules, OutputConstraint,
     PlacementSpec, SqpOptions,
 };
-use flexdyn::report::plot::{bar_chart, write_svg, Axes};
+use flexdyn::report::flap_layout;
+use flexdyn::report::plot::write_svg;
+use flexdyn::vehicle::Vehicle;
 use std::fmt::Write;
 
 struct Case {
@@ -98,17 +100,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let elapsed = t.elapsed();
         let x = p.to_physical(&sol.x);
         let ctl = format!("delta_{}", c.flap + 1);
-        let modes = [
-            "short_period",
-            "aeroelastic_1",
-            "aeroelastic_2",
-            "aeroelastic_3",
-        ];
-        let outs: Vec<Output> = modes
-            .iter()
-            .map(|m| format!("residue(q_cb,{ctl},{m})").parse())
-            .collect::<Result<_, _>>()?;
-        let residues = |xs: &[f64]| -> Result<Vec<f64>, Box<dyn std::error::Error>> {
+        let modes = flap_layout::residue_modes(&v);
+        let layout = |xs: &[f64]| -> Result<Vehicle<f64>, Box<dyn std::error::Error>> {
             let mut d = Design::with_variables(
                 v.clone(),
                 &[
@@ -117,10 +110,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ],
             )?;
             d.set_values(xs)?;
-            Ok(evaluate(&d, &Request::new(ModelKind::Elastic, outs.clone()))?.values()?)
+            Ok(d.vehicle().clone())
         };
-        let before = residues(p.x0())?;
-        let after = residues(&x)?;
+        let before =
+            flap_layout::flap_residues(&layout(p.x0())?, ModelKind::Elastic, &ctl, &modes)?;
+        let opt = layout(&x)?;
+        let after = flap_layout::flap_residues(&opt, ModelKind::Elastic, &ctl, &modes)?;
         let x0 = p.x0();
         let _ = writeln!(md, "## {}\n", c.title);
         let _ = writeln!(
@@ -155,35 +150,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 vals.join(" | ")
             );
         }
-        let axes = Axes::new(
-            format!("Geri {}: residues of q_cb", ctl),
-            "mode",
-            "|R| per rad",
-        );
-        let cats: Vec<String> = modes.iter().map(|m| m.to_string()).collect();
-        let svg = bar_chart(
-            &axes,
-            &cats,
-            &[
-                ("file layout".into(), before.clone()),
-                ("optimum".into(), after.clone()),
-            ],
-        )?;
+        let svg = flap_layout::residue_bars("Geri", &ctl, &modes, &before, &after)?;
         write_svg(format!("{dir}/residues_{}.svg", c.key), &svg)?;
         // planform at the optimum (flaps shaded, FEM mode node lines)
-        let opt = {
-            let mut d = Design::with_variables(
-                v.clone(),
-                &[
-                    format!("geometry.flaps[{}].y_in", c.flap),
-                    format!("geometry.flaps[{}].y_out", c.flap),
-                ],
-            )?;
-            d.set_values(&x)?;
-            d.vehicle().clone()
-        };
-        let aero = flexdyn::aero::derivatives(&opt, flexdyn::aero::Options { lateral: false })?;
-        let svg = flexdyn::report::aero_plot::planform(&opt, &aero)?;
+        let svg = flap_layout::layout_planform(&opt)?;
         write_svg(format!("{dir}/planform_{}.svg", c.key), &svg)?;
         let _ = writeln!(
             md,

@@ -243,3 +243,83 @@ fn flutter_suppression_flap_placement_matches_grid_search() {
     let (f0, f, _) = solve_and_verify(&case, 2.4, 3.65);
     eprintln!("AE1 residue: file layout {f0:.4}, optimum {f:.4}");
 }
+
+/// `flexdyn optimize studies/geri_flap_placement.toml`'s report: the
+/// "Flap layout" section carries the start and optimal edges, residues that
+/// equal an independent evaluation of each layout (and, at the optimum,
+/// the study's own objective and constraint values), and the planform and
+/// residue charts.
+#[test]
+fn placement_study_report_draws_the_layout_and_residues() {
+    use flexdyn::study::optimize::{optimize_study, RunOptions};
+    let s = flexdyn::study::load("studies/geri_flap_placement.toml").unwrap();
+    let (results, md) = optimize_study(&s, RunOptions::default()).unwrap();
+    let doc = results.optimize.as_ref().unwrap();
+    assert_eq!(doc.status, "converged");
+    let lay = doc.layout.as_ref().expect("layout section");
+    assert_eq!(lay.flaps.len(), 1);
+    let f = &lay.flaps[0];
+    assert_eq!((f.flap, f.control.as_str()), (3, "delta_4"));
+    // start: the study's `start = 3.7` and the file's y_out; end: the optimum
+    assert_eq!(f.y_in, (3.7, doc.variables[0].value));
+    assert_eq!(f.y_out, (doc.variables[1].initial, doc.variables[1].value));
+    // residues of each layout, evaluated here from the edges alone
+    let residues = |yi: f64, yo: f64| {
+        let mut d = Design::with_variables(
+            geri(),
+            &[
+                "geometry.flaps[3].y_in".into(),
+                "geometry.flaps[3].y_out".into(),
+            ],
+        )
+        .unwrap();
+        d.set_values(&[yi, yo]).unwrap();
+        let outs: Vec<Output> = f
+            .modes
+            .iter()
+            .map(|m| out(&format!("residue(q_cb,delta_4,{m})")))
+            .collect();
+        evaluate(&d, &Request::new(ModelKind::Elastic, outs))
+            .unwrap()
+            .values()
+            .unwrap()
+    };
+    // same evaluation path, same inputs: equal to round-off (1e-12 relative)
+    let close = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= 1e-12 * y.abs().max(1.0))
+    };
+    assert!(close(&f.residues_initial, &residues(f.y_in.0, f.y_out.0)));
+    assert!(close(&f.residues_final, &residues(f.y_in.1, f.y_out.1)));
+    assert_eq!(f.modes[0], "short_period");
+    assert!((f.residues_final[0] - doc.objective.final_value).abs() <= 1e-9 * f.residues_final[0]);
+    // the AE1 bound of 20 is active at the optimum (SQP feasibility 1e-6)
+    assert!(
+        (f.residues_final[1] - 20.0).abs() < 1e-5,
+        "{}",
+        f.residues_final[1]
+    );
+    for needle in [
+        "## Flap layout",
+        "residues_delta_4.svg",
+        "planform_start.svg",
+        "planform_final.svg",
+    ] {
+        assert!(md.contains(needle), "missing {needle}");
+    }
+    let names: Vec<&str> = lay.charts.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "residues_delta_4.svg",
+            "planform_start.svg",
+            "planform_final.svg"
+        ]
+    );
+    for (n, svg) in &lay.charts {
+        assert!(svg.starts_with("<svg") && svg.contains("</svg>"), "{n}");
+    }
+    // the two planforms differ (the flap moved)
+    assert_ne!(lay.charts[1].1, lay.charts[2].1);
+}

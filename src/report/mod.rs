@@ -2,4 +2,5 @@
 
 pub mod aero_plot;
 pub mod export;
+pub mod flap_layout;
 pub mod plot;

@@ -7,6 +7,7 @@ pub mod feedback;
 mod feedback_report;
 mod fields;
 pub mod files;
+pub mod layout;
 mod report;
 pub mod run;
 pub mod spec;

@@ -163,6 +163,9 @@ impl OptimizeDoc {
         if let Some(f) = &self.feedback {
             md.push_str(&f.markdown());
         }
+        if let Some(l) = &self.layout {
+            md.push_str(&l.markdown(self.length_unit));
+        }
         md.push_str(&format!(
             "History: `optimize_history.csv`. ![convergence](optimize_convergence.svg)\n\n\
              ![design variables](optimize_variables.svg)\n\nFinal design: `{}`.\n\n",

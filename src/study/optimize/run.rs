@@ -147,6 +147,12 @@ pub struct OptimizeDoc {
     /// `[optimize.suppression]`: open and closed loop, margins, gain schedule.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub feedback: Option<super::feedback::FeedbackDoc>,
+    /// The aircraft file's length unit (flap edges).
+    #[serde(skip)]
+    pub length_unit: &'static str,
+    /// Moving flaps: edges, residues before and after, planform charts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layout: Option<super::layout::LayoutDoc>,
     /// The final design as aircraft-file TOML.
     #[serde(skip)]
     pub aircraft_toml: String,
@@ -349,8 +355,24 @@ pub fn run(
         None => None,
     };
     let feedback = match &built.feedback {
-        Some(plan) => Some(super::feedback::feedback_doc(&built, plan, v, &final_v)?),
+        Some(plan) => Some(super::feedback::feedback_doc(
+            &built,
+            plan,
+            p.design().vehicle(),
+            &final_v,
+        )?),
         None => None,
+    };
+    let names: Vec<String> = vars.iter().map(|x| x.name.clone()).collect();
+    let moving = super::layout::moving_flaps(&names);
+    let layout = match moving.is_empty() {
+        true => None,
+        false => Some(super::layout::layout_doc(
+            &moving,
+            built.model,
+            p.design().vehicle(),
+            &final_v,
+        )?),
     };
     let header = format!(
         "Written by flexdyn {} (`[optimize]` of {file}): the design of {} with the \
@@ -369,6 +391,7 @@ pub fn run(
         method: sol.method.clone(),
         model: built.model.name(),
         speed_unit: v.units.speed(),
+        length_unit: v.units.length(),
         status: sol.status.to_string(),
         message: sol.message.clone(),
         iterations: sol.iterations,
@@ -385,6 +408,7 @@ pub fn run(
         scaled,
         final_flutter,
         feedback,
+        layout,
         aircraft_toml: crate::vehicle::write::to_toml(&final_v, &header),
         checkpoint: None,
     };
