@@ -267,10 +267,7 @@ fn placement_study_report_draws_the_layout_and_residues() {
     let residues = |yi: f64, yo: f64| {
         let mut d = Design::with_variables(
             geri(),
-            &[
-                "geometry.flaps[3].y_in".into(),
-                "geometry.flaps[3].y_out".into(),
-            ],
+            &["geometry.flaps[3].y_in", "geometry.flaps[3].y_out"],
         )
         .unwrap();
         d.set_values(&[yi, yo]).unwrap();
