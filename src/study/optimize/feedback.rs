@@ -129,7 +129,8 @@ impl FeedbackSpec {
             None => 2.0 * SpeedUnit::Kt.to_file(v.units),
             Some(q) => quantity(v, q).map_err(|m| field(file, "suppression.band", m))?,
         };
-        if !(band > 0.0) {
+        // `quantity` only returns finite numbers
+        if band <= 0.0 {
             return Err(field(
                 file,
                 "suppression.band",
