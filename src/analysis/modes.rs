@@ -98,19 +98,85 @@ impl Modal {
     }
 }
 
-/// State groups of a model, from its state names.
-fn groups(states: &[String]) -> Vec<(String, Vec<usize>)> {
-    let idx = |n: &str| states.iter().position(|s| s == n);
-    let mut g = Vec::new();
-    let pair = |a: &str, b: &str| [idx(a), idx(b)].into_iter().flatten().collect::<Vec<_>>();
-    g.push(("phugoid".to_string(), pair("u", "theta")));
-    g.push(("short_period".to_string(), pair("alpha", "q")));
-    let mut k = 1;
-    while let Some(e) = idx(&format!("eta_{k}")) {
-        let mut members = vec![e];
-        members.extend(idx(&format!("etadot_{k}")));
-        g.push((format!("aeroelastic_{k}"), members));
-        k += 1;
+/// A state group: its name and its (at most two) member states.
+struct Group {
+    name: String,
+    members: [usize; 2],
+    len: usize,
+}
+
+impl Group {
+    fn new(name: String, a: Option<usize>, b: Option<usize>) -> Self {
+        let mut g = Group {
+            name,
+            members: [0; 2],
+            len: 0,
+        };
+        for s in [a, b].into_iter().flatten() {
+            g.members[g.len] = s;
+            g.len += 1;
+        }
+        g
+    }
+    fn members(&self) -> &[usize] {
+        &self.members[..self.len]
+    }
+}
+
+/// `k` if `name` is `prefix` followed by the decimal `k >= 1` as
+/// `format!("{prefix}{k}")` writes it (no sign, no leading zero).
+fn numbered(name: &str, prefix: &str) -> Option<usize> {
+    let digits = name.strip_prefix(prefix)?;
+    let ok = !digits.is_empty()
+        && !digits.starts_with('0')
+        && digits.bytes().all(|c| c.is_ascii_digit());
+    ok.then(|| digits.parse().ok()).flatten()
+}
+
+/// State groups of a model, from its state names (one pass over the
+/// names; the first state of each name counts): `phugoid` (`u`, `theta`),
+/// `short_period` (`alpha`, `q`) and `aeroelastic_k` (`eta_k`, `etadot_k`)
+/// for `k = 1, 2, ...` while `eta_k` exists.
+fn groups(states: &[String]) -> Vec<Group> {
+    let (mut u, mut theta, mut alpha, mut q) = (None, None, None, None);
+    // eta_k and etadot_k at index k - 1
+    let mut eta: Vec<Option<usize>> = Vec::new();
+    let mut etadot: Vec<Option<usize>> = Vec::new();
+    let first = |slot: &mut Option<usize>, i: usize| {
+        slot.get_or_insert(i);
+    };
+    for (i, s) in states.iter().enumerate() {
+        match s.as_str() {
+            "u" => first(&mut u, i),
+            "theta" => first(&mut theta, i),
+            "alpha" => first(&mut alpha, i),
+            "q" => first(&mut q, i),
+            _ => {
+                let (list, k) = if let Some(k) = numbered(s, "eta_") {
+                    (&mut eta, k)
+                } else if let Some(k) = numbered(s, "etadot_") {
+                    (&mut etadot, k)
+                } else {
+                    continue;
+                };
+                // (k <= number of states: a larger k cannot be reached by
+                // the consecutive numbering below)
+                if k <= states.len() {
+                    if list.len() < k {
+                        list.resize(k, None);
+                    }
+                    first(&mut list[k - 1], i);
+                }
+            }
+        }
+    }
+    let mut g = vec![
+        Group::new("phugoid".to_string(), u, theta),
+        Group::new("short_period".to_string(), alpha, q),
+    ];
+    for (k, e) in eta.iter().map_while(|e| *e).enumerate() {
+        let d = etadot.get(k).copied().flatten();
+        g.push(Group::new(format!("aeroelastic_{}", k + 1), Some(e), d));
     }
     g
 }
@@ -140,24 +206,33 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
     let n = e.len();
     let groups = groups(states);
     // One representative per conjugate pair (Im > 0) and every real pole.
-    let scale = e.values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    // (|lambda|^2, one square root: a hypot per eigenvalue costs more)
+    let scale = e
+        .values
+        .iter()
+        .map(|z| z.norm_sqr())
+        .fold(1.0, f64::max)
+        .sqrt();
     let is_real = |z: &Complex<f64>| z.im.abs() <= 1e-12 * scale;
     let reps: Vec<usize> = (0..n)
         .filter(|&i| is_real(&e.values[i]) || e.values[i].im > 0.0)
         .collect();
-    let part: Vec<Vec<f64>> = reps
-        .iter()
-        .map(|&i| {
-            let p: Vec<f64> = (0..n)
-                .map(|k| (e.left[(i, k)] * e.right[(k, i)]).norm_sqr().sqrt())
-                .collect();
-            let total: f64 = p.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-            groups
-                .iter()
-                .map(|(_, m)| m.iter().map(|&k| p[k]).sum::<f64>() / total)
-                .collect()
-        })
-        .collect();
+    // Participations, one row of `ng` per representative (one buffer for
+    // the per-state factors).
+    // (ng >= 2: phugoid and short_period are always groups)
+    let ng = groups.len();
+    let mut p = vec![0.0; n];
+    let mut part_flat = vec![0.0; reps.len() * ng];
+    for (&i, row) in reps.iter().zip(part_flat.chunks_exact_mut(ng)) {
+        for (k, pk) in p.iter_mut().enumerate() {
+            *pk = (e.left[(i, k)] * e.right[(k, i)]).norm_sqr().sqrt();
+        }
+        let total: f64 = p.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        for (x, g) in row.iter_mut().zip(&groups) {
+            *x = g.members().iter().map(|&k| p[k]).sum::<f64>() / total;
+        }
+    }
+    let part: Vec<&[f64]> = part_flat.chunks_exact(ng).collect();
     // Greedy assignment with capacity 2 per group.
     let mut cands: Vec<(f64, usize, usize)> = Vec::new();
     for (r, ps) in part.iter().enumerate() {
@@ -166,7 +241,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
         }
     }
     cands.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let mut room: Vec<usize> = groups.iter().map(|(_, m)| m.len()).collect();
+    let mut room: Vec<usize> = groups.iter().map(|g| g.len).collect();
     let mut assigned: Vec<Option<usize>> = vec![None; reps.len()];
     for &(_, r, g) in &cands {
         let dim = if is_real(&e.values[reps[r]]) { 1 } else { 2 };
@@ -196,15 +271,15 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             let wn = z.norm();
             let mut participation: Vec<Participation> = groups
                 .iter()
-                .zip(&part[r])
-                .map(|((name, _), &p)| Participation {
-                    group: name.clone(),
+                .zip(part[r])
+                .map(|(grp, &p)| Participation {
+                    group: grp.name.clone(),
                     value: p,
                 })
                 .collect();
             participation.sort_by(|a, b| b.value.total_cmp(&a.value));
             Pole {
-                mode: groups.get(g).map(|x| x.0.clone()).unwrap_or_default(),
+                mode: groups.get(g).map(|x| x.name.clone()).unwrap_or_default(),
                 kind: if is_real(&z) {
                     PoleKind::Real
                 } else {
@@ -230,7 +305,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
     let order = |m: &str| {
         groups
             .iter()
-            .position(|(n, _)| n == m)
+            .position(|g| g.name == m)
             .unwrap_or(usize::MAX)
     };
     poles.sort_by(|a, b| {

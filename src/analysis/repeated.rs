@@ -35,8 +35,20 @@ pub const REPEATED_RELATIVE: f64 = 1e-10;
 /// the real ones) grouped into clusters of repeated eigenvalues; only
 /// clusters of two or more are returned.
 pub fn clusters(values: &[Complex<f64>]) -> Vec<Vec<usize>> {
-    let scale = values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    // (max |lambda| from |lambda|^2: one square root instead of one hypot
+    // per eigenvalue; the overflow of |lambda|^2 near f64::MAX only makes
+    // the tolerance infinite, which cannot happen for a model's poles, whose
+    // scaled decomposition bounds them far below sqrt(f64::MAX))
+    let scale = values
+        .iter()
+        .map(|z| z.norm_sqr())
+        .fold(1.0, f64::max)
+        .sqrt();
     let tol = REPEATED_RELATIVE * scale;
+    if !any_close(values, tol) {
+        // the common case (no repeated eigenvalue): no allocation
+        return Vec::new();
+    }
     let reps: Vec<usize> = (0..values.len())
         .filter(|&i| values[i].im >= -tol)
         .collect();
@@ -53,7 +65,7 @@ pub fn clusters(values: &[Complex<f64>]) -> Vec<Vec<usize>> {
         while head < c.len() {
             let z = values[c[head]];
             for &j in &reps[a + 1..] {
-                if !seen[j] && (values[j] - z).norm() <= tol {
+                if !seen[j] && (values[j] - z).norm_sqr() <= tol * tol {
                     seen[j] = true;
                     c.push(j);
                 }
@@ -66,6 +78,19 @@ pub fn clusters(values: &[Complex<f64>]) -> Vec<Vec<usize>> {
         }
     }
     out
+}
+
+/// Whether two eigenvalues with `Im >= -tol` lie within `tol` of each other
+/// (the condition for [`clusters`] to find one): `O(n^2)` squared distances,
+/// no allocation.
+fn any_close(values: &[Complex<f64>], tol: f64) -> bool {
+    let tol2 = tol * tol;
+    values.iter().enumerate().any(|(i, &z)| {
+        z.im >= -tol
+            && values[i + 1..]
+                .iter()
+                .any(|&y| y.im >= -tol && (y - z).norm_sqr() <= tol2)
+    })
 }
 
 /// Re-base every repeated eigenvalue's eigenspace on state-localized

@@ -158,7 +158,11 @@ impl EigenWorkspace {
                 cols: a.ncols(),
             });
         }
-        if a.iter().any(|x| !x.is_finite()) {
+        // (one pass: the largest |a_ij|, NaN-propagating through the sum)
+        let (amax, sum) = a
+            .iter()
+            .fold((0.0f64, 0.0f64), |(m, s), x| (m.max(x.abs()), s + x * 0.0));
+        if !sum.is_finite() || !amax.is_finite() {
             return Err(LinalgError::NonFinite);
         }
         shape_output(out, n);
@@ -168,7 +172,6 @@ impl EigenWorkspace {
         }
         // Scale by a power of 2 (exact) to max |a_ij| ~ 1: no overflow or
         // underflow in the QR (or in ||A||_F) for huge or tiny matrices.
-        let amax = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let scale = if amax > 0.0 {
             (-amax.log2().round()).clamp(-1020.0, 1020.0).exp2()
         } else {
@@ -218,13 +221,19 @@ impl EigenWorkspace {
     /// pivots only; at an exactly repeated complex pair an unperturbed but
     /// tiny 2x2 pivot (Cramer's rule on a determinant of rounding size)
     /// gives a vector that is not an eigenvector (found with two identical,
-    /// decoupled modes: residual 0.5). `O(n^2)` per vector, a few per cent of
-    /// the QR's `O(n^3)`.
+    /// decoupled modes: residual 0.5). In real arithmetic, column by column
+    /// (`A v = sum_k a_k v_k` with `a_k` contiguous): `2 n^2` flops per
+    /// real eigenvalue and `4 n^2` per pair, `2 n^3` in all, against the
+    /// QR's `~25 n^3`.
     fn residual_check(&mut self, a: &DMatrix<f64>, scale: f64, tnorm: f64, out: &Eigen) -> bool {
         // (on the power-of-2 scaled matrix, as the QR: no overflow)
         let n = a.nrows();
         let tol = 1e-8 * tnorm.max(f64::MIN_POSITIVE);
+        let tol2 = tol * tol;
         let vw = &mut self.vectors;
+        let (rr, ri) = (&mut vw.vr, &mut vw.vi);
+        let data = a.as_slice();
+        let right = out.right.as_slice();
         let mut any = false;
         for j in 0..vw.reps.len() {
             if vw.failed[j] {
@@ -232,16 +241,33 @@ impl EigenWorkspace {
             }
             let c0 = vw.pos[j].0;
             let lam = out.values[c0] * scale;
-            let v = out.right.column(c0);
-            let mut r2 = 0.0;
-            for i in 0..n {
-                let mut s = -lam * v[i];
-                for k in 0..n {
-                    s += v[k] * (a[(i, k)] * scale);
-                }
-                r2 += s.norm_sqr();
+            let v = &right[c0 * n..(c0 + 1) * n];
+            let cplx = vw.reps[j].two;
+            // r = -lambda v
+            for ((x, y), z) in rr.iter_mut().zip(ri.iter_mut()).zip(v) {
+                let p = -lam * z;
+                (*x, *y) = (p.re, p.im);
             }
-            if r2.is_nan() || r2.sqrt() > tol {
+            for (col, z) in data.chunks_exact(n).zip(v) {
+                let (zr, zi) = (z.re, z.im);
+                if cplx {
+                    for ((x, y), &c) in rr.iter_mut().zip(ri.iter_mut()).zip(col) {
+                        let c = c * scale;
+                        *x += c * zr;
+                        *y += c * zi;
+                    }
+                } else {
+                    for (x, &c) in rr.iter_mut().zip(col) {
+                        *x += (c * scale) * zr;
+                    }
+                }
+            }
+            let r2 = if cplx {
+                super::hqr::dot(rr, rr) + super::hqr::dot(ri, ri)
+            } else {
+                super::hqr::dot(rr, rr)
+            };
+            if r2.is_nan() || r2 > tol2 {
                 vw.failed[j] = true;
                 any = true;
             }

@@ -46,8 +46,8 @@ pub(crate) struct VecWork {
     /// T-space vector, right image `Q y`, left image `Q l` (re, im).
     yr: Vec<f64>,
     yi: Vec<f64>,
-    vr: Vec<f64>,
-    vi: Vec<f64>,
+    pub vr: Vec<f64>,
+    pub vi: Vec<f64>,
     wr: Vec<f64>,
     wi: Vec<f64>,
 }
