@@ -372,6 +372,54 @@ mod tests {
         }
     }
 
+    /// The one-pass grouping equals the definition (look up `u`, `theta`,
+    /// `alpha`, `q`, then `eta_k`, `etadot_k` for k = 1, 2, ... by exact
+    /// name, first match), also on names the parser must reject (`eta_01`,
+    /// `eta_+2`, `eta_`), repeated names, gaps and a missing `etadot_k`.
+    #[test]
+    fn groups_match_the_lookup_definition() {
+        fn reference(states: &[String]) -> Vec<(String, Vec<usize>)> {
+            let idx = |n: &str| states.iter().position(|s| s == n);
+            let pair = |a: &str, b: &str| [idx(a), idx(b)].into_iter().flatten().collect();
+            let mut g = vec![
+                ("phugoid".to_string(), pair("u", "theta")),
+                ("short_period".to_string(), pair("alpha", "q")),
+            ];
+            let mut k = 1;
+            while let Some(e) = idx(&format!("eta_{k}")) {
+                let mut m = vec![e];
+                m.extend(idx(&format!("etadot_{k}")));
+                g.push((format!("aeroelastic_{k}"), m));
+                k += 1;
+            }
+            g
+        }
+        let cases: Vec<Vec<&str>> = vec![
+            vec![
+                "u", "alpha", "theta", "q", "eta_1", "eta_2", "etadot_1", "etadot_2",
+            ],
+            vec!["q", "alpha", "u"],
+            vec!["u", "u", "theta", "eta_1", "eta_1", "etadot_1"],
+            vec!["eta_2", "etadot_2", "eta_1"],
+            vec!["eta_01", "eta_+1", "eta_", "etadot_1", "eta_1", "eta_3"],
+            vec!["alpha", "eta_1", "eta_2", "etadot_2", "eta_10", "etadot_10"],
+            (0..24)
+                .map(|i| ["eta_", "etadot_"][i % 2])
+                .zip(1..)
+                .map(|(p, k)| Box::leak(format!("{p}{}", k / 2 + 1).into_boxed_str()) as &str)
+                .collect(),
+            vec![],
+        ];
+        for case in cases {
+            let states = names(&case);
+            let got: Vec<(String, Vec<usize>)> = groups(&states)
+                .iter()
+                .map(|g| (g.name.clone(), g.members().to_vec()))
+                .collect();
+            assert_eq!(got, reference(&states), "{case:?}");
+        }
+    }
+
     #[test]
     fn two_real_poles_in_one_group_are_suffixed() {
         let states = names(&["u", "alpha", "theta", "q"]);

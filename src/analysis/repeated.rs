@@ -343,6 +343,46 @@ mod tests {
         assert!(sp.is_some_and(|p| !p.repeated && p.confidence > 0.999));
     }
 
+    /// The allocation-free early exit agrees with the clustering: `clusters`
+    /// is non-empty exactly when `any_close` finds a pair, on random spectra
+    /// against the definition
+    /// (hypot distances), with planted near-repeats (distance up to 3 tolerances, both sides of
+    /// the threshold), conjugates and real values.
+    #[test]
+    fn the_early_exit_agrees_with_the_clusters() {
+        let mut rng = crate::testutil::Lcg(7);
+        for case in 0..400 {
+            let n = 1 + case % 9;
+            let mut values: Vec<Complex<f64>> = (0..n)
+                .map(|_| Complex::new(rng.next() * 50.0 - 25.0, (rng.next() - 0.3) * 40.0))
+                .collect();
+            if case % 3 == 0 && n > 1 {
+                let z = values[0];
+                let scale = values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+                let d = (0.3 + 2.7 * rng.next()) * REPEATED_RELATIVE * scale;
+                values[n - 1] = z + Complex::new(d * 0.6, d * 0.8);
+            }
+            if case % 4 == 1 {
+                values.push(values[0].conj());
+            }
+            if case % 5 == 2 {
+                values.push(Complex::new(values[0].re, 0.0));
+            }
+            // the definition, with the old hypot distances
+            let scale = values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+            let tol = REPEATED_RELATIVE * scale;
+            let want = (0..values.len()).any(|i| {
+                (i + 1..values.len()).any(|j| {
+                    values[i].im >= -tol
+                        && values[j].im >= -tol
+                        && (values[i] - values[j]).norm() <= tol
+                })
+            });
+            assert_eq!(!clusters(&values).is_empty(), want, "{values:?}");
+            assert_eq!(any_close(&values, tol), want, "{values:?}");
+        }
+    }
+
     #[test]
     fn distinct_eigenvalues_are_left_alone() {
         let (mut a, _) = twins();

@@ -132,6 +132,8 @@ impl VecWork {
 
 /// Shape `out` for an `n x n` problem, reusing its storage when it fits.
 pub(crate) fn shape_output(out: &mut Eigen, n: usize) {
+    // (one allocation for the values, not one per doubling)
+    out.values.reserve(n.saturating_sub(out.values.len()));
     if out.right.shape() != (n, n) {
         out.right = DMatrix::zeros(n, n);
     }

@@ -44,15 +44,25 @@ pub(crate) struct SchurWork {
 pub(crate) struct NoConvergence;
 
 impl SchurWork {
+    /// Size the buffers for `n`, keeping their capacity: a workspace that
+    /// alternates between sizes (rigid 4, elastic 10, SEA 4 states in one
+    /// analysis) allocates only for the largest. (Every buffer is fully
+    /// overwritten before it is read: `h` by `compute`, `z` by `form_q`,
+    /// `tau` by `hessenberg`, `tmp`, `wr`, `wi` entry by entry.)
     fn resize(&mut self, n: usize) {
-        if self.n != n || self.h.len() != n * n {
-            self.n = n;
-            self.h = vec![0.0; n * n];
-            self.z = vec![0.0; n * n];
-            self.wr = vec![0.0; n];
-            self.wi = vec![0.0; n];
-            self.tau = vec![0.0; n];
-            self.tmp = vec![0.0; n];
+        self.n = n;
+        for (b, len) in [
+            (&mut self.h, n * n),
+            (&mut self.z, n * n),
+            (&mut self.wr, n),
+            (&mut self.wi, n),
+            (&mut self.tau, n),
+            (&mut self.tmp, n),
+        ] {
+            if b.len() != len {
+                b.clear();
+                b.resize(len, 0.0);
+            }
         }
     }
 
