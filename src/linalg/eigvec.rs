@@ -46,8 +46,8 @@ pub(crate) struct VecWork {
     /// T-space vector, right image `Q y`, left image `Q l` (re, im).
     yr: Vec<f64>,
     yi: Vec<f64>,
-    vr: Vec<f64>,
-    vi: Vec<f64>,
+    pub vr: Vec<f64>,
+    pub vi: Vec<f64>,
     wr: Vec<f64>,
     wi: Vec<f64>,
 }
@@ -132,6 +132,8 @@ impl VecWork {
 
 /// Shape `out` for an `n x n` problem, reusing its storage when it fits.
 pub(crate) fn shape_output(out: &mut Eigen, n: usize) {
+    // (one allocation for the values, not one per doubling)
+    out.values.reserve(n.saturating_sub(out.values.len()));
     if out.right.shape() != (n, n) {
         out.right = DMatrix::zeros(n, n);
     }
