@@ -3,7 +3,11 @@
 //! documents the result, [`files`] writes its history, charts and the
 //! final aircraft file.
 
+pub mod feedback;
+mod feedback_report;
+mod fields;
 pub mod files;
+pub mod layout;
 mod report;
 pub mod run;
 pub mod spec;
