@@ -9,10 +9,15 @@
 //! - `sweep`: `analysis::flutter::flutter`, 30-160 kt by 2 kt (66 grid
 //!   speeds, plus the tracker's bisections and the crossings' refinement);
 //! - `point_gradient`: `flutter::point_gradient` at the first destabilizing
-//!   flutter point of that sweep (all parameters);
+//!   flutter point of that sweep (all parameters; reverse pass,
+//!   `model::adjoint`); `value_only/N`, the same call without derivatives
+//!   (one f64 point evaluation: assemble, eigen-decompose, identify, the
+//!   crossing's value); up to 25 modes `forward/N`, the same gradient by
+//!   forward dual blocks only (`Derivatives::ForwardJacobian`);
 //! - `sea_jacobian`: `sensitivity::jacobian` of `short_period.wn` of the SEA
-//!   model w.r.t. all parameters (up to 50 modes: at 100 modes one call takes
-//!   about a minute, issue 12; phase 2 replaces it by an adjoint).
+//!   model w.r.t. all parameters (reverse pass), and up to 25 modes
+//!   `forward/N` by forward dual blocks only (at 100 modes that took about
+//!   a minute per call, issue 12).
 //!
 //! `cargo bench --bench scaling -- --warm-up-time 1 --measurement-time 4`
 //! (one workload: append e.g. `analysis/`). The README chart is drawn from
@@ -22,7 +27,8 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use flexdyn::analysis::flutter::{flutter, Direction, PointKind, SweepOptions};
 use flexdyn::analysis::modes;
-use flexdyn::evaluate::sensitivity::{self, point_gradient};
+use flexdyn::evaluate::sensitivity::{self, point_gradient, point_gradient_with};
+use flexdyn::evaluate::{evaluate, Derivatives, Design, Output, Request};
 use flexdyn::model::{assemble, ModelKind};
 use flexdyn::testing::{random_aircraft, SCALING_SIZES};
 use std::hint::black_box;
@@ -87,16 +93,52 @@ fn benches(c: &mut Criterion) {
             b.iter(|| point_gradient(black_box(v), ModelKind::Elastic, p).expect("gradient"))
         });
     }
+    // the f64 point evaluation alone (assemble, eigen-decompose, identify,
+    // the crossing's value) and the same gradient by forward dual blocks
+    // only (the path before the reverse pass; up to 25 modes)
+    for (n, v, p) in &points {
+        g.bench_with_input(BenchmarkId::new("value_only", n), p, |b, p| {
+            b.iter(|| {
+                point_gradient_with(black_box(v), ModelKind::Elastic, p, Derivatives::None)
+                    .expect("value")
+            })
+        });
+    }
+    for (n, v, p) in points.iter().filter(|(n, _, _)| *n <= 25) {
+        g.bench_with_input(BenchmarkId::new("forward", n), p, |b, p| {
+            b.iter(|| {
+                point_gradient_with(
+                    black_box(v),
+                    ModelKind::Elastic,
+                    p,
+                    Derivatives::ForwardJacobian,
+                )
+                .expect("gradient")
+            })
+        });
+    }
     g.finish();
 
     let mut g = c.benchmark_group("sea_jacobian");
     g.sample_size(10);
     let out = vec!["short_period.wn".to_string()];
-    for (n, v) in aircraft.iter().filter(|(n, _)| *n <= 50) {
+    for (n, v) in &aircraft {
         g.bench_with_input(BenchmarkId::from_parameter(n), v, |b, v| {
             b.iter(|| {
                 sensitivity::jacobian(black_box(v), ModelKind::Sea, &out, None).expect("jacobian")
             })
+        });
+    }
+    // forward dual blocks only (before the reverse pass), up to 25 modes
+    for (n, v) in aircraft.iter().filter(|(n, _)| *n <= 25) {
+        let d = Design::all_parameters(v.clone());
+        let req = Request::new(
+            ModelKind::Sea,
+            Output::parse_list("short_period.wn").expect("output"),
+        )
+        .forward_jacobian();
+        g.bench_with_input(BenchmarkId::new("forward", n), &d, |b, d| {
+            b.iter(|| evaluate(black_box(d), &req).expect("jacobian"))
         });
     }
     g.finish();

@@ -28,6 +28,7 @@
 //! depends on `A` alone. Second derivatives pair variables in
 //! `HyperDual64` with two-pass lifts.
 
+pub mod adjoint;
 pub mod compute;
 pub mod design;
 pub mod output;
@@ -60,6 +61,9 @@ pub enum Derivatives {
     Jacobian,
     /// Also second derivatives, where they exist.
     Hessian,
+    /// The Jacobian by forward dual blocks only, without the reverse pass
+    /// of [`adjoint`] (the reference it is tested and benchmarked against).
+    ForwardJacobian,
 }
 
 /// What to evaluate: a model, outputs, an optional speed range for sweep
@@ -93,6 +97,12 @@ impl Request {
     /// With the Jacobian.
     pub fn jacobian(mut self) -> Self {
         self.derivatives = Derivatives::Jacobian;
+        self
+    }
+    /// With the Jacobian by forward dual blocks only
+    /// ([`Derivatives::ForwardJacobian`]).
+    pub fn forward_jacobian(mut self) -> Self {
+        self.derivatives = Derivatives::ForwardJacobian;
         self
     }
     /// With the Jacobian and Hessians.
@@ -232,7 +242,8 @@ pub(crate) fn evaluate_plans(
 
     if want && nv > 0 {
         let a_only = plan::a_only(outputs);
-        jacobian(design, base, plans, &names, a_only, &mut results);
+        let reverse = derivatives != Derivatives::ForwardJacobian;
+        jacobian(design, base, plans, &names, a_only, reverse, &mut results);
     }
     if derivatives == Derivatives::Hessian && nv > 0 {
         let has: Vec<bool> = outputs.iter().map(Output::has_hessian).collect();
@@ -256,23 +267,40 @@ fn jacobian(
     plans: &[Result<Plan, AnalysisError>],
     names: &[String],
     a_only: bool,
+    reverse: bool,
     results: &mut [Result<OutputValue, AnalysisError>],
 ) {
-    let seeded: Vec<usize> = design
-        .variables()
-        .iter()
-        .enumerate()
-        .filter(|(_, var)| !a_only || var.enters_state_matrix)
-        .map(|(i, _)| i)
-        .collect();
+    // Outputs that are contractions <G, dA/dp>: one reverse pass each
+    // (adjoint.rs); the forward blocks below only for the rest.
+    let covered = if reverse {
+        adjoint::fill(design, base, plans, results)
+    } else {
+        vec![false; plans.len()]
+    };
+    let seeded: Vec<usize> = if covered.iter().all(|&c| c) {
+        Vec::new()
+    } else {
+        design
+            .variables()
+            .iter()
+            .enumerate()
+            .filter(|(_, var)| !a_only || var.enters_state_matrix)
+            .map(|(i, _)| i)
+            .collect()
+    };
     for block in seeded.chunks(BLOCK) {
         let vd = design.lift(&mut |i, x| match block.iter().position(|&b| b == i) {
             Some(pos) => DualSVec64::<BLOCK>::from_re(x).derivative(pos),
             None => DualSVec64::from_re(x),
         });
         let mut lifted = Lifted::new(vd, base.kind);
-        for ((plan, name), res) in plans.iter().zip(names).zip(results.iter_mut()) {
-            let (Ok(plan), Ok(out)) = (plan, res.as_mut()) else {
+        for (((plan, name), res), &done) in plans
+            .iter()
+            .zip(names)
+            .zip(results.iter_mut())
+            .zip(&covered)
+        {
+            let (Ok(plan), Ok(out), false) = (plan, res.as_mut(), done) else {
                 continue;
             };
             match compute(base, plan, &mut lifted, Order::First, name) {

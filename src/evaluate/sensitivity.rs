@@ -219,12 +219,25 @@ pub struct PointGradient {
 
 /// Exact first derivatives of a given crossing (of a sweep of `v`) with
 /// respect to all registry parameters, on the evaluation path (implicit
-/// function theorem, [`crate::analysis::flutter::lift_point`]; parameters
-/// that cannot reach `A` are not seeded).
+/// function theorem, [`crate::analysis::flutter::lift_point`]), all at once
+/// by one reverse pass over the assembly ([`crate::model::adjoint`]; forward
+/// dual blocks for vehicles with feedback loops or geometry-derived tables).
 pub fn point_gradient(
     v: &Vehicle<f64>,
     kind: ModelKind,
     point: &InstabilityPoint,
+) -> Result<PointGradient, AnalysisError> {
+    point_gradient_with(v, kind, point, Derivatives::Jacobian)
+}
+
+/// [`point_gradient`] with the derivative method: `Jacobian` (reverse pass
+/// where it applies), `ForwardJacobian` (forward dual blocks only, the
+/// reference), or `None` (the f64 point evaluation alone: empty gradients).
+pub fn point_gradient_with(
+    v: &Vehicle<f64>,
+    kind: ModelKind,
+    point: &InstabilityPoint,
+    derivatives: Derivatives,
 ) -> Result<PointGradient, AnalysisError> {
     let d = Design::all_parameters(v.clone());
     let base = Base::new(v, kind, &[], None, None)?;
@@ -242,7 +255,7 @@ pub fn point_gradient(
         .iter()
         .map(|s| s.parse())
         .collect::<Result<_, _>>()?;
-    let e = evaluate_plans(&d, &base, &outs, &plans, Derivatives::Jacobian);
+    let e = evaluate_plans(&d, &base, &outs, &plans, derivatives);
     Ok(PointGradient {
         names: e.variables.clone(),
         speed: e.result(0)?.gradient.clone(),

@@ -109,6 +109,21 @@ impl FirstOrder {
         Complex::new(re, im)
     }
 
+    /// The real cotangent `G = c_re Re P + c_im Im P` (`rows x cols`): for a
+    /// real function `y(root)` with partials `c_re = dy/d Re root`,
+    /// `c_im = dy/d Im root`, `dy = sum_kl G_kl dM_kl`. What a reverse
+    /// (adjoint) pass over the assembly of `M` takes ([`crate::model::adjoint`]).
+    pub fn cotangent(&self, c_re: f64, c_im: f64) -> DMatrix<f64> {
+        DMatrix::from_iterator(
+            self.rows,
+            self.cols,
+            self.re
+                .iter()
+                .zip(&self.im)
+                .map(|(pr, pi)| c_re * pr + c_im * pi),
+        )
+    }
+
     /// The directional derivative `sum_kl P_kl dM_kl` for an f64 matrix of
     /// derivatives `dm`.
     pub fn derivative(&self, dm: &DMatrix<f64>) -> Complex<f64> {

@@ -37,25 +37,32 @@ pub enum ModelError {
     AlgebraicLoop { rcond: f64 },
     #[error("unknown model kind `{0}` (expected rigid, elastic or sea)")]
     UnknownKind(String),
+    #[error("cotangent of A: found a {rows}x{cols} matrix, expected {expected}x{expected}")]
+    CotangentShape {
+        rows: usize,
+        cols: usize,
+        expected: usize,
+    },
     /// In a list, where `all` is accepted too.
     #[error("unknown model kind `{0}` (expected rigid, elastic, sea or all)")]
     UnknownKinds(String),
 }
 
-/// Dimensional quantities shared by the rows of A and B.
-struct Dim<T> {
-    qs: T,   // qbar S
-    qsc: T,  // qbar S cbar
-    m: T,    // mass
-    iyy: T,  // pitch inertia
-    v: T,    // speed
-    c2v: T,  // cbar / 2V (rigid rate non-dimensionalization)
-    rate: T, // elastic rate factor: 1/V or cbar/2V
-    cl0: T,  // trim lift coefficient W / (qbar S)
-    g: f64,  // gravity
+/// Dimensional quantities shared by the rows of A and B (also read by the
+/// reverse pass, [`super::adjoint`]).
+pub(super) struct Dim<T> {
+    pub(super) qs: T,   // qbar S
+    pub(super) qsc: T,  // qbar S cbar
+    pub(super) m: T,    // mass
+    pub(super) iyy: T,  // pitch inertia
+    pub(super) v: T,    // speed
+    pub(super) c2v: T,  // cbar / 2V (rigid rate non-dimensionalization)
+    pub(super) rate: T, // elastic rate factor: 1/V or cbar/2V
+    pub(super) cl0: T,  // trim lift coefficient W / (qbar S)
+    pub(super) g: f64,  // gravity
 }
 
-fn dims<T: Scalar>(veh: &Vehicle<T>) -> Dim<T> {
+pub(super) fn dims<T: Scalar>(veh: &Vehicle<T>) -> Dim<T> {
     let v = veh.flight.speed.clone();
     let rho = veh.density();
     let qbar = super::dynamic_pressure(rho, v.clone());

@@ -9,6 +9,7 @@
 //! and attitude `theta_cb`; for the elastic and SEA models `eta_i`; for the
 //! elastic model each elastic contribution `q_cb_elastic_i` (Figure 15).
 
+pub mod adjoint;
 pub mod assemble;
 pub mod derivatives;
 pub mod feedback;

@@ -5,7 +5,7 @@ use crate::linalg::FirstOrder;
 use crate::model::{state_matrix, ModelKind};
 use crate::vehicle::Vehicle;
 use crate::Scalar;
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
 use std::f64::consts::PI;
 
 /// Lift a crossing to scalar type `T` by one Newton step of the implicit
@@ -48,4 +48,34 @@ pub fn lift_point<T: Scalar>(
         PointKind::Divergence => T::zero(),
     };
     Ok((speed, freq))
+}
+
+/// The real cotangents on `A(V0)` of a crossing's speed and frequency (Hz):
+/// [`lift_point`]'s first-order formulas differentiated once, so that
+/// `dV*/dp = <G_V, dA/dp>` and `df*/dp = <G_f, dA/dp>` with `A` the state
+/// matrix of `kind` at the point's speed `V0` (what
+/// [`crate::model::adjoint`] takes). With `P` the first-order weights and
+/// `s = d lambda / dV`: `G_V = -Re P / Re s`,
+/// `G_f = (Im P - (Im s / Re s) Re P) / 2 pi` (0 for a divergence point).
+pub fn point_cotangents(
+    point: &InstabilityPoint,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), FlutterError> {
+    let pe = &point.eigenpair;
+    let s = pe.dlambda_dv;
+    if s.re == 0.0 {
+        return Err(FlutterError::Repeated {
+            branch: point.branch.clone(),
+            speed: point.speed,
+        });
+    }
+    let wv: Complex<f64> = pe.left.iter().zip(&pe.right).map(|(l, r)| l * r).sum();
+    let w = FirstOrder::from_vectors(pe.lambda, &pe.left, &pe.right, wv);
+    let g_speed = w.cotangent(-1.0 / s.re, 0.0);
+    let g_freq = match point.kind {
+        PointKind::Flutter | PointKind::Phugoid => {
+            w.cotangent(-s.im / s.re / (2.0 * PI), 1.0 / (2.0 * PI))
+        }
+        PointKind::Divergence => DMatrix::zeros(g_speed.nrows(), g_speed.ncols()),
+    };
+    Ok((g_speed, g_freq))
 }

@@ -30,7 +30,7 @@ pub mod track;
 pub use crate::linalg::eig_derivative;
 pub use crossing::resolve;
 pub use ks::{ks_damping, KsGrid, KsOptions};
-pub use lift::lift_point;
+pub use lift::{lift_point, point_cotangents};
 pub use sweep::sweep;
 pub use system::{MatrixFamily, SpeedSystem, VehicleSystem};
 pub use track::{default_refinement_budget, track, TrackOptions, Tracking};
