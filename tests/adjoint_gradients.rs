@@ -265,3 +265,73 @@ fn flutter_point_gradient_matches_central_differences() {
     }
     assert!(checked > 30, "{checked}");
 }
+
+/// The reverse pass itself (`flexdyn::model::adjoint`) for a random
+/// cotangent `G` on each model's `A`: the local cotangents equal
+/// `d <G, A(p)> / dp` by one `Dual64` assembly per parameter (SEA: the
+/// residualization in duals), and for the other parameters the open-loop
+/// cotangent (SEA: `residualization_adjoint`) contracted with the dual
+/// open-loop `A` gives the same derivative. Tolerance 1e-11 of the largest
+/// derivative: the same sums in another order (SEA: plus f64 solves with
+/// `A_eta`, condition ~1e2 here).
+#[test]
+fn reverse_pass_matches_dual_assembly_for_a_random_cotangent() {
+    use flexdyn::model::adjoint::{
+        contract, is_local, local_cotangent, open_cotangent, open_kind, registry_vector,
+    };
+    use flexdyn::model::state_matrix;
+    use num_dual::Dual64;
+    for n in [3, 10] {
+        let v = random_aircraft(n, 5).unwrap();
+        let params = v.param_paths();
+        let mut rng = flexdyn::testing::Rng(7 + n as u64);
+        for kind in ModelKind::ALL {
+            let a = state_matrix(&v, kind).unwrap();
+            let g = rng.matrix(a.nrows(), a.ncols());
+            let a_open = state_matrix(&v, open_kind(kind)).unwrap();
+            let g_open = open_cotangent(&v, kind, &a_open, &g).unwrap();
+            let bar = registry_vector(&v, &local_cotangent(&v, &g_open).unwrap());
+            assert_eq!(bar.len(), params.len());
+            let mut exact = Vec::new();
+            let mut reverse = Vec::new();
+            for (k, (path, _)) in params.iter().enumerate() {
+                let vd = v.lift(&mut |i, _, x| {
+                    if i == k {
+                        Dual64::from(x).derivative()
+                    } else {
+                        Dual64::from(x)
+                    }
+                });
+                exact.push(contract(&g, &state_matrix(&vd, kind).unwrap()).eps);
+                reverse.push(if is_local(*path) {
+                    bar[k]
+                } else {
+                    assert_eq!(bar[k], 0.0, "{path}");
+                    contract(&g_open, &state_matrix(&vd, open_kind(kind)).unwrap()).eps
+                });
+            }
+            let scale = exact.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(scale > 0.0);
+            let mut local = 0;
+            for (k, (x, y)) in reverse.iter().zip(&exact).enumerate() {
+                assert!(
+                    (x - y).abs() <= 1e-11 * scale,
+                    "random-{n} {} d<G,A>/d{}: reverse {x:e}, dual {y:e}",
+                    kind.name(),
+                    params[k].0
+                );
+                local += usize::from(is_local(params[k].0) && y.abs() > 0.0);
+            }
+            // local coefficients that reach this A (so the comparison is not
+            // vacuous): the 7 rigid ones; elastic: also all 9 + 2n modal ones
+            // per mode; SEA: not those of the etadot columns (damping,
+            // CL_etadot, CM_etadot, CQ_etadot[j]: residualized away)
+            let expect = match kind {
+                ModelKind::Rigid => 7,
+                ModelKind::Elastic => 7 + n * (9 + 2 * n),
+                ModelKind::Sea => 7 + n * (6 + n),
+            };
+            assert_eq!(local, expect, "random-{n} {}", kind.name());
+        }
+    }
+}
