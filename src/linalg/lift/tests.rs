@@ -48,7 +48,7 @@ impl Family {
 const P0: f64 = 0.3;
 const CASES: [(usize, u64); 4] = [(6, 1), (6, 7), (10, 3), (10, 11)];
 
-fn nearest(values: &[Complex<f64>], z: Complex<f64>) -> usize {
+pub(super) fn nearest(values: &[Complex<f64>], z: Complex<f64>) -> usize {
     let mut best = (0, f64::INFINITY);
     for (j, v) in values.iter().enumerate() {
         if (v - z).norm() < best.1 {
@@ -84,7 +84,7 @@ fn f64_pair(
     (e.values[j], v, w)
 }
 
-fn dual_c(z: &Complex<Dual64>) -> (Complex<f64>, Complex<f64>) {
+pub(super) fn dual_c(z: &Complex<Dual64>) -> (Complex<f64>, Complex<f64>) {
     (
         Complex::new(z.re.re, z.im.re),
         Complex::new(z.re.eps, z.im.eps),

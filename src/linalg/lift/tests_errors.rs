@@ -1,10 +1,10 @@
 //! Typed errors of the lift: repeated, nearly defective and invalid input
 //! (split from `tests.rs`).
 
+use super::tests::{dual_c, nearest};
 use super::*;
 use crate::linalg::eigen::eigen;
-use nalgebra::{Const, Dyn, U1};
-use num_dual::{Dual2_64, Dual3_64, Dual64, DualDVec64, DualSVec64, HyperDual64};
+use num_dual::{Dual64, HyperDual64};
 
 use crate::testutil::Lcg;
 
