@@ -35,8 +35,20 @@ pub const REPEATED_RELATIVE: f64 = 1e-10;
 /// the real ones) grouped into clusters of repeated eigenvalues; only
 /// clusters of two or more are returned.
 pub fn clusters(values: &[Complex<f64>]) -> Vec<Vec<usize>> {
-    let scale = values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    // (max |lambda| from |lambda|^2: one square root instead of one hypot
+    // per eigenvalue; the overflow of |lambda|^2 near f64::MAX only makes
+    // the tolerance infinite, which cannot happen for a model's poles, whose
+    // scaled decomposition bounds them far below sqrt(f64::MAX))
+    let scale = values
+        .iter()
+        .map(|z| z.norm_sqr())
+        .fold(1.0, f64::max)
+        .sqrt();
     let tol = REPEATED_RELATIVE * scale;
+    if !any_close(values, tol) {
+        // the common case (no repeated eigenvalue): no allocation
+        return Vec::new();
+    }
     let reps: Vec<usize> = (0..values.len())
         .filter(|&i| values[i].im >= -tol)
         .collect();
@@ -53,7 +65,7 @@ pub fn clusters(values: &[Complex<f64>]) -> Vec<Vec<usize>> {
         while head < c.len() {
             let z = values[c[head]];
             for &j in &reps[a + 1..] {
-                if !seen[j] && (values[j] - z).norm() <= tol {
+                if !seen[j] && (values[j] - z).norm_sqr() <= tol * tol {
                     seen[j] = true;
                     c.push(j);
                 }
@@ -66,6 +78,19 @@ pub fn clusters(values: &[Complex<f64>]) -> Vec<Vec<usize>> {
         }
     }
     out
+}
+
+/// Whether two eigenvalues with `Im >= -tol` lie within `tol` of each other
+/// (the condition for [`clusters`] to find one): `O(n^2)` squared distances,
+/// no allocation.
+fn any_close(values: &[Complex<f64>], tol: f64) -> bool {
+    let tol2 = tol * tol;
+    values.iter().enumerate().any(|(i, &z)| {
+        z.im >= -tol
+            && values[i + 1..]
+                .iter()
+                .any(|&y| y.im >= -tol && (y - z).norm_sqr() <= tol2)
+    })
 }
 
 /// Re-base every repeated eigenvalue's eigenspace on state-localized
@@ -316,6 +341,46 @@ mod tests {
         assert!(ae.iter().all(|p| p.confidence > 1.0 - 1e-9 && p.repeated));
         let sp = poles.iter().find(|p| p.mode == "short_period");
         assert!(sp.is_some_and(|p| !p.repeated && p.confidence > 0.999));
+    }
+
+    /// The allocation-free early exit agrees with the clustering: `clusters`
+    /// is non-empty exactly when `any_close` finds a pair, on random spectra
+    /// against the definition
+    /// (hypot distances), with planted near-repeats (distance up to 3 tolerances, both sides of
+    /// the threshold), conjugates and real values.
+    #[test]
+    fn the_early_exit_agrees_with_the_clusters() {
+        let mut rng = crate::testutil::Lcg(7);
+        for case in 0..400 {
+            let n = 1 + case % 9;
+            let mut values: Vec<Complex<f64>> = (0..n)
+                .map(|_| Complex::new(rng.next() * 50.0 - 25.0, (rng.next() - 0.3) * 40.0))
+                .collect();
+            if case % 3 == 0 && n > 1 {
+                let z = values[0];
+                let scale = values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+                let d = (0.3 + 2.7 * rng.next()) * REPEATED_RELATIVE * scale;
+                values[n - 1] = z + Complex::new(d * 0.6, d * 0.8);
+            }
+            if case % 4 == 1 {
+                values.push(values[0].conj());
+            }
+            if case % 5 == 2 {
+                values.push(Complex::new(values[0].re, 0.0));
+            }
+            // the definition, with the old hypot distances
+            let scale = values.iter().map(|z| z.norm()).fold(1.0, f64::max);
+            let tol = REPEATED_RELATIVE * scale;
+            let want = (0..values.len()).any(|i| {
+                (i + 1..values.len()).any(|j| {
+                    values[i].im >= -tol
+                        && values[j].im >= -tol
+                        && (values[i] - values[j]).norm() <= tol
+                })
+            });
+            assert_eq!(!clusters(&values).is_empty(), want, "{values:?}");
+            assert_eq!(any_close(&values, tol), want, "{values:?}");
+        }
     }
 
     #[test]
