@@ -45,6 +45,15 @@ pub enum Error {
     Write { path: String, message: String },
 }
 
+/// Write `contents` to `path`; an I/O failure is [`Error::Write`] naming
+/// the file.
+pub fn write_file(path: &std::path::Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
+    std::fs::write(path, contents).map_err(|e| Error::Write {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 impl Error {
     pub fn usage(msg: impl Into<String>) -> Self {
         Error::Usage(msg.into())

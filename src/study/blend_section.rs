@@ -254,9 +254,6 @@ impl BlendSectionDoc {
         let svg =
             line_chart(&axes, &series).map_err(|e| Error::usage(format!("blend chart: {e}")))?;
         let p = dir.join(BLEND_CHART);
-        std::fs::write(&p, svg).map_err(|e| Error::Write {
-            path: p.display().to_string(),
-            message: e.to_string(),
-        })
+        crate::error::write_file(&p, svg)
     }
 }

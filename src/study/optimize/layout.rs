@@ -148,10 +148,7 @@ impl LayoutDoc {
     pub fn write_files(&self, dir: &Path) -> Result<(), Error> {
         for (name, svg) in &self.charts {
             let p = dir.join(name);
-            std::fs::write(&p, svg).map_err(|e| Error::Write {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })?;
+            crate::error::write_file(&p, svg)?;
         }
         Ok(())
     }
