@@ -113,6 +113,10 @@ pub enum Command {
         /// Speed unit of --from/--to/--step and of the output: kt or fps.
         #[arg(long, default_value = "kt")]
         unit: String,
+        /// `grid`: every --step; `continuation`: adaptive steps from --step
+        /// (the locus at the accepted speeds only).
+        #[arg(long, default_value = "grid")]
+        method: String,
         /// Print one JSON document.
         #[arg(long)]
         json: bool,
@@ -399,6 +403,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             to,
             step,
             unit,
+            method,
             json,
             csv,
             plot,
@@ -411,7 +416,8 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             }
             let v = vehicle::load(&file)?;
             let unit = study::flutter::SpeedUnit::parse(&unit)?;
-            let doc = flutter_with_progress(&v, from, to, step, unit, !json)?;
+            let method = method.parse()?;
+            let doc = flutter_with_progress(&v, (from, to, step), unit, method, !json)?;
             crate::finite::check("flutter", &doc, Some(&v))?;
             if let Some(path) = &csv {
                 paths::write_file("--csv", path, &doc.branches_csv())?;
@@ -526,10 +532,9 @@ pub fn run(cli: Cli) -> Result<(), Error> {
 /// The flutter sweep, with a progress bar on stderr when it is a terminal.
 fn flutter_with_progress(
     v: &Vehicle<f64>,
-    from: f64,
-    to: f64,
-    step: f64,
+    (from, to, step): (f64, f64, f64),
     unit: study::flutter::SpeedUnit,
+    method: crate::analysis::flutter::Method,
     show: bool,
 ) -> Result<study::flutter::FlutterDoc, Error> {
     use std::io::IsTerminal;
@@ -547,7 +552,7 @@ fn flutter_with_progress(
             b.set_position(k as u64 + 1);
         }
     };
-    let doc = study::flutter::flutter_doc(v, from, to, step, unit, &mut progress);
+    let doc = study::flutter::flutter_doc_with(v, from, to, step, unit, method, &mut progress);
     if let Some(b) = bar {
         b.finish_and_clear();
     }

@@ -6,7 +6,7 @@
 use super::analyze::UnitsDoc;
 use super::table::Table;
 use crate::analysis::flutter::{
-    flutter, Branch, Direction, FlutterSweep, InstabilityPoint, PointKind, SweepOptions,
+    flutter, Branch, Direction, FlutterSweep, InstabilityPoint, Method, PointKind, SweepOptions,
     TrackingStatus, NOTE,
 };
 use crate::model::ModelKind;
@@ -34,6 +34,8 @@ pub struct PointDoc {
 /// Tracked branches of one model.
 #[derive(Debug, Clone, Serialize)]
 pub struct BranchesDoc {
+    /// The tracked speeds: the grid plus bisection points (`grid`), or the
+    /// accepted steps (`continuation`: not the user's grid).
     pub speeds: Vec<f64>,
     /// One entry per tracked branch, over [`BranchesDoc::speeds`].
     pub branches: Vec<Branch>,
@@ -67,6 +69,9 @@ pub struct FlutterDoc {
     pub from: f64,
     pub to: f64,
     pub step: f64,
+    /// `grid` or `continuation` (how `tracked.speeds` were chosen; with
+    /// `continuation`, `step` is the first and the smallest-but-bisected step).
+    pub method: Method,
     /// Every crossing of the imaginary axis, by speed. Empty: none in range.
     pub points: Vec<PointDoc>,
     pub tracked: BranchesDoc,
@@ -130,8 +135,8 @@ fn branches_doc(s: &FlutterSweep, f: f64) -> BranchesDoc {
     }
 }
 
-/// Sweep `v` from `from` to `to` by `step` (in `unit`); `progress(k, n)`
-/// is called along the elastic sweep.
+/// Sweep `v` from `from` to `to` by `step` (in `unit`) on the grid;
+/// `progress(k, n)` is called along the elastic sweep.
 pub fn flutter_doc(
     v: &Vehicle<f64>,
     from: f64,
@@ -140,9 +145,23 @@ pub fn flutter_doc(
     unit: SpeedUnit,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<FlutterDoc, Error> {
+    flutter_doc_with(v, from, to, step, unit, Method::Grid, progress)
+}
+
+/// [`flutter_doc`] by `method` (both models).
+pub fn flutter_doc_with(
+    v: &Vehicle<f64>,
+    from: f64,
+    to: f64,
+    step: f64,
+    unit: SpeedUnit,
+    method: Method,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<FlutterDoc, Error> {
     super::speed_unit::check_sweep(from, to, step, unit)?;
     let f = unit.to_file(v.units);
     let mut opts = SweepOptions::new(from * f, to * f, step * f);
+    opts.method = method;
     // 1e-7 of the unit: below the 1e-6 kt the table promises
     opts.tol = 1e-7 * f;
     let el = flutter(v, ModelKind::Elastic, &opts, progress)?;
@@ -158,6 +177,7 @@ pub fn flutter_doc(
         from,
         to,
         step,
+        method,
         points: el.points.iter().map(|p| point_doc(p, f, unit)).collect(),
         tracked: branches_doc(&el, f),
         rigid: RigidDoc {
@@ -207,12 +227,20 @@ impl FlutterDoc {
 
     /// A one-paragraph summary plus the table.
     pub fn to_text(&self) -> String {
+        let how = match self.method {
+            Method::Grid => format!("by {} {}", self.step, self.unit.label()),
+            Method::Continuation => format!(
+                "by continuation from a {} {} step ({} accepted speeds)",
+                self.step,
+                self.unit.label(),
+                self.tracked.speeds.len()
+            ),
+        };
         let mut s = format!(
-            "{}: flutter sweep {}-{} {u} by {} {u}, density {:.7} {}\n({})\n\n",
+            "{}: flutter sweep {}-{} {u} {how}, density {:.7} {}\n({})\n\n",
             self.aircraft,
             self.from,
             self.to,
-            self.step,
             self.density,
             self.density_unit,
             self.note,
@@ -297,6 +325,9 @@ pub struct FlutterSpec {
     /// `kt` (default) or `fps`.
     #[serde(default = "default_unit")]
     pub unit: String,
+    /// `grid` (default) or `continuation` (`flexdyn flutter --method`).
+    #[serde(default = "default_method")]
+    pub method: String,
     /// Paper flutter points to compare with.
     #[serde(default)]
     pub paper: Vec<PaperFlutter>,
@@ -313,6 +344,9 @@ fn default_step() -> f64 {
 }
 fn default_unit() -> String {
     "kt".into()
+}
+fn default_method() -> String {
+    "grid".into()
 }
 
 /// A flutter point printed in the paper (speed in the section's unit).
@@ -332,7 +366,7 @@ const PAPER_FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::file::
 };
 /// Key schema of `[flutter]` (for the study file's unknown-key check).
 pub(crate) const FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
-    keys: &["from", "to", "step", "unit", "paper"],
+    keys: &["from", "to", "step", "unit", "method", "paper"],
     children: &[("paper", &PAPER_FLUTTER_KEYS)],
 };
 
@@ -380,12 +414,33 @@ impl FlutterSpec {
         v: &Vehicle<f64>,
     ) -> Result<(FlutterDoc, String, Vec<super::Comparison>), Error> {
         let unit = SpeedUnit::parse(&self.unit)?;
-        let doc = flutter_doc(v, self.from, self.to, self.step, unit, &mut |_, _| {})?;
+        let method: Method = self.method.parse()?;
+        let doc = flutter_doc_with(
+            v,
+            self.from,
+            self.to,
+            self.step,
+            unit,
+            method,
+            &mut |_, _| {},
+        )?;
         let u = unit.label();
         let mut md = format!(
-            "## Flutter\n\nSpeed sweep {}-{} {u} by {} {u} (refined where tracking is weak; \
+            "## Flutter\n\nSpeed sweep {}-{} {u} {} (refined where tracking is weak; \
              crossings refined to 1e-6 {u}), density {:.7} {}; {}.\n\n",
-            self.from, self.to, self.step, doc.density, doc.density_unit, NOTE
+            self.from,
+            self.to,
+            match method {
+                Method::Grid => format!("by {} {u}", self.step),
+                Method::Continuation => format!(
+                    "by continuation from a {} {u} step ({} accepted speeds)",
+                    self.step,
+                    doc.tracked.speeds.len()
+                ),
+            },
+            doc.density,
+            doc.density_unit,
+            NOTE
         );
         if doc.points.is_empty() {
             md.push_str("Fully elastic model: no crossing of the imaginary axis in range.\n\n");

@@ -36,21 +36,19 @@ fn continue_at<S: SpeedSystem>(
     let da = ad.map(|x| x.eps);
     let e = eigen(&a).map_err(|source| FlutterError::Eigen { speed, source })?;
     let n = e.len();
+    // the correlation column of every candidate j (track::correlation_matrix,
+    // row `ri` only, normalized by the column sums of |W_ref V|): one
+    // blocked product instead of n^3 scalar complex operations
+    let prod = track::complex_product(&refe.left, &e.right);
     let mut best = (0, f64::NEG_INFINITY);
     for j in 0..n {
-        let mut a_i = Complex::new(0.0, 0.0);
-        let mut total = 0.0;
-        for l in 0..n {
-            let mut s = Complex::new(0.0, 0.0);
-            for k in 0..n {
-                s += refe.left[(l, k)] * e.right[(k, j)];
-            }
-            total += s.norm();
-            if l == ri {
-                a_i = s;
-            }
-        }
-        let c = if total > 0.0 { a_i.norm() / total } else { 0.0 };
+        let col = prod.column(j);
+        let total: f64 = col.iter().map(|z| z.norm()).sum();
+        let c = if total > 0.0 {
+            col[ri].norm() / total
+        } else {
+            0.0
+        };
         let sc = c * track::distance_weight(e.values[j], pred, refe.values[ri]);
         if sc > best.1 {
             best = (j, sc);
@@ -72,8 +70,15 @@ pub(super) fn refine_crossing<S: SpeedSystem>(
     tol: f64,
 ) -> Result<Refined, FlutterError> {
     let (mut lo, mut hi) = (t.speeds[k], t.speeds[k + 1]);
-    let (_, elo) = eig_of(sys, lo)?;
-    let (_, ehi) = eig_of(sys, hi)?;
+    // the bracket ends as the tracker decomposed them (kept), else again
+    let end = |k: usize, v: f64| -> Result<Eigen, FlutterError> {
+        match t.kept_at(k) {
+            Some(e) => Ok(e.clone()),
+            None => eig_of(sys, v).map(|x| x.1),
+        }
+    };
+    let elo = end(k, lo)?;
+    let ehi = end(k + 1, hi)?;
     let (mut ilo, mut ihi) = (t.index[b][k], t.index[b][k + 1]);
     let sign_lo = t.values[b][k].re < 0.0;
     let (mut lam_lo, mut lam_hi) = (elo.values[ilo], ehi.values[ihi]);

@@ -21,6 +21,7 @@
 //!   [`crate::evaluate::sensitivity::point_gradient`]).
 //! - [`ks`]: a KS-aggregated damping constraint for optimizers.
 
+mod continuation;
 mod crossing;
 pub mod ks;
 mod lift;
@@ -63,6 +64,43 @@ pub enum FlutterError {
         "the eigenvalue of branch `{branch}` at speed {speed} is (nearly) repeated: it has no derivative there"
     )]
     Repeated { branch: String, speed: f64 },
+    #[error("unknown sweep method `{0}`: expected `grid` or `continuation`")]
+    Method(String),
+}
+
+/// How a sweep chooses its speeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Every speed of the grid `from, from + step, ..., to`, plus the
+    /// bisection points of weak steps ([`mod@track`]).
+    #[default]
+    Grid,
+    /// Adaptive steps set by the predictor error, starting at `step`
+    /// (`continuation` module docs); the locus is reported at the accepted
+    /// speeds only.
+    Continuation,
+}
+
+impl Method {
+    /// The word used on the command line, in files and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Grid => "grid",
+            Method::Continuation => "continuation",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = FlutterError;
+    fn from_str(s: &str) -> Result<Self, FlutterError> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "grid" => Ok(Method::Grid),
+            "continuation" => Ok(Method::Continuation),
+            _ => Err(FlutterError::Method(crate::fmt::printable(s.trim(), 20))),
+        }
+    }
 }
 
 /// Sweep settings (speeds in the system's speed unit).
@@ -74,6 +112,8 @@ pub struct SweepOptions {
     pub track: TrackOptions,
     /// Convergence tolerance of crossing speeds (speed unit).
     pub tol: f64,
+    /// Fixed grid (default) or continuation.
+    pub method: Method,
 }
 
 impl SweepOptions {
@@ -85,9 +125,16 @@ impl SweepOptions {
             step,
             track: TrackOptions::default(),
             tol: 1e-9 * to.abs().max(1.0),
+            method: Method::Grid,
         }
     }
     fn grid(&self) -> Result<Vec<f64>, FlutterError> {
+        let n = self.grid_len()?;
+        let (a, b, h) = (self.from, self.to, self.step);
+        Ok((0..n).map(|k| (a + h * k as f64).min(b)).collect())
+    }
+    /// The number of grid speeds (checking the range).
+    fn grid_len(&self) -> Result<usize, FlutterError> {
         let (a, b, h) = (self.from, self.to, self.step);
         if !(a.is_finite() && b.is_finite() && h.is_finite()) || a <= 0.0 || b <= a || h <= 0.0 {
             return Err(FlutterError::Range(format!(
@@ -100,8 +147,7 @@ impl SweepOptions {
                 "{n} steps: choose a larger step"
             )));
         }
-        let n = n as usize;
-        Ok((0..=n).map(|k| (a + h * k as f64).min(b)).collect())
+        Ok(n as usize + 1)
     }
 }
 
@@ -213,7 +259,11 @@ pub struct Branch {
 #[derive(Debug, Clone, Serialize)]
 pub struct FlutterSweep {
     pub kind: ModelKind,
-    /// Speeds of the tracked points (grid plus refinements), speed unit.
+    /// How the speeds were chosen.
+    pub method: Method,
+    /// Speeds of the tracked points, speed unit: the grid plus bisection
+    /// points ([`Method::Grid`]), or the accepted continuation steps
+    /// ([`Method::Continuation`]; not the user's grid).
     pub speeds: Vec<f64>,
     /// Branches with `Im >= 0` somewhere (one per conjugate pair, every
     /// real pole).
@@ -314,6 +364,7 @@ mod tests {
             weak_steps: vec![],
             refinement_budget: 68,
             budget_exhausted: None,
+            kept: vec![],
         };
         assert_eq!(TrackingStatus::of(&t), TrackingStatus::Resolved);
         t.weak_steps = vec![1.5, 2.0];

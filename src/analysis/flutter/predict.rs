@@ -114,20 +114,55 @@ pub fn predictor_match(
     let da = a1 - a0;
     let dl0 = first_order_changes(e0, &da);
     let dl1 = first_order_changes(e1, &da);
-    let bend = first_order_changes(e0, curvature);
+    let bend: Vec<f64> = first_order_changes(e0, curvature)
+        .iter()
+        .map(|z| z.norm())
+        .collect();
+    match_changes(e0, &dl0, e1, &dl1, &bend).map(|m| m.assign)
+}
+
+/// An unambiguous match of a step and how close it came to ambiguity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepMatch {
+    /// `assign[i] = j`: pair `i` of the start continues as pair `j` of the end.
+    pub assign: Vec<usize>,
+    /// `err[i]`: the error estimate of pair `i` (module docs).
+    pub err: Vec<f64>,
+    /// The largest `MARGIN * err / d2` over both directions (below 1: the
+    /// match is unambiguous; continuation steps aim at a fraction of it).
+    pub ratio: f64,
+}
+
+/// The matching rule of the module docs, given the first-order changes
+/// `dl0` (from `e0`) and `dl1` (from `e1`) over the step and an extra error
+/// term per pair of `e0` (`extra`, e.g. the path's curvature effect; zeros
+/// where the changes come from the exact `d lambda / dV`).
+pub fn match_changes(
+    e0: &Eigen,
+    dl0: &[Complex<f64>],
+    e1: &Eigen,
+    dl1: &[Complex<f64>],
+    extra: &[f64],
+) -> Option<StepMatch> {
+    let n = e0.len();
+    if n == 0 || e1.len() != n || dl0.len() != n || dl1.len() != n || extra.len() != n {
+        return None;
+    }
     let scale = e0.values.iter().map(|z| z.norm()).fold(1.0, f64::max);
     // rounding floor of the eigenvalues: a consistent prediction is never
     // asked to be sharper than this
     let floor = 1e-12 * scale;
     let mut taken = vec![false; n];
-    let mut out = Vec::with_capacity(n);
+    let mut assign = Vec::with_capacity(n);
+    let mut errs = Vec::with_capacity(n);
+    let mut ratio = 0.0f64;
     for i in 0..n {
         let p = e0.values[i] + dl0[i];
         if !p.is_finite() {
             return None;
         }
         let (j, d1, d2) = nearest(&e1.values, p);
-        let err = (dl0[i] - dl1[j]).norm() + d1 + bend[i].norm() + floor;
+        let err = (dl0[i] - dl1[j]).norm() + d1 + extra[i] + floor;
         if !separated(d2, err) || std::mem::replace(&mut taken[j], true) {
             return None;
         }
@@ -136,9 +171,15 @@ pub fn predictor_match(
         if ib != i || !separated(b2, err) {
             return None;
         }
-        out.push(j);
+        ratio = ratio.max(MARGIN * err / d2).max(MARGIN * err / b2);
+        assign.push(j);
+        errs.push(err);
     }
-    Some(out)
+    Some(StepMatch {
+        assign,
+        err: errs,
+        ratio,
+    })
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 use super::crossing::{refine_crossing, Refined};
 use super::predict;
 use super::track;
+use super::{continuation, Method};
 use super::{
     Branch, Direction, FlutterError, FlutterSweep, InstabilityPoint, PointEigen, PointKind,
     SpeedSystem, SweepOptions, TrackingStatus,
@@ -29,11 +30,29 @@ pub(super) fn eig_of<S: SpeedSystem>(
 /// neighbouring ones) are computed by as many worker threads as rayon's
 /// global pool has, in blocks, while the tracker runs on the calling thread;
 /// the crossings are refined in parallel on rayon's pool.
+///
+/// With [`Method::Continuation`] the speeds are chosen by the
+/// continuation's step control instead (`continuation` module docs); the
+/// branches, names and crossings are found from the tracking the same way.
 pub fn sweep<S: SpeedSystem + Sync>(
     sys: &S,
     opts: &SweepOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<FlutterSweep, FlutterError> {
+    let (t, e0) = match opts.method {
+        Method::Grid => grid_tracking(sys, opts, progress)?,
+        Method::Continuation => continuation::continuation(sys, opts, progress)?,
+    };
+    finish(sys, opts, t, &e0)
+}
+
+/// The tracking over the fixed grid, and the decomposition at its first
+/// speed.
+fn grid_tracking<S: SpeedSystem + Sync>(
+    sys: &S,
+    opts: &SweepOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(track::Tracking, Eigen), FlutterError> {
     let grid = opts.grid()?;
     let e0 = eig_of(sys, grid[0])?.1;
     // The grid's decompositions and the correlations of neighbouring grid
@@ -77,9 +96,19 @@ pub fn sweep<S: SpeedSystem + Sync>(
             progress,
         )
     })?;
+    Ok((t, e0))
+}
+
+/// Branches (named at the first speed) and refined crossings of a tracking.
+fn finish<S: SpeedSystem + Sync>(
+    sys: &S,
+    opts: &SweepOptions,
+    t: track::Tracking,
+    e0: &Eigen,
+) -> Result<FlutterSweep, FlutterError> {
     let n = e0.len();
     // Names from the identification at the first speed (paper Tables 5, 10).
-    let poles = identify(&e0, sys.states());
+    let poles = identify(e0, sys.states());
     let mut names = vec![String::new(); n];
     let mut ident = vec![0.0; n];
     for p in &poles {
@@ -191,6 +220,7 @@ pub fn sweep<S: SpeedSystem + Sync>(
     Ok(FlutterSweep {
         tracking,
         kind: ModelKind::Elastic,
+        method: opts.method,
         speeds: t.speeds,
         branches,
         points,

@@ -103,9 +103,56 @@ pub struct Tracking {
     /// Where the budget ran out: the end speed of the first weak step left
     /// unrefined for lack of budget (`None`: it did not).
     pub budget_exhausted: Option<f64>,
+    /// The decompositions at both ends of every step where some branch's
+    /// `Re lambda` changes sign (`(k, decomposition at speeds[k])`, `k`
+    /// increasing): the crossing refinement starts from them instead of
+    /// decomposing the bracket ends again. Only these are kept, so memory
+    /// stays proportional to the crossings.
+    pub kept: Vec<(usize, Eigen)>,
 }
 
 impl Tracking {
+    /// The kept decomposition at `speeds[k]` ([`Tracking::kept`]).
+    pub fn kept_at(&self, k: usize) -> Option<&Eigen> {
+        self.kept
+            .binary_search_by_key(&k, |(i, _)| *i)
+            .ok()
+            .map(|i| &self.kept[i].1)
+    }
+
+    /// Append the decomposition `e1` at speed `to`, branch `b` continuing
+    /// as its pair `assign[b]`, from `from` (the decomposition at the last
+    /// speed, branch `b` at `from_perm[b]`), with the correlation `c` of
+    /// the step (`c[(i, j)]`: pair `i` of `from`, pair `j` of `e1`).
+    pub(super) fn push(
+        &mut self,
+        from: &Eigen,
+        from_perm: &[usize],
+        to: f64,
+        e1: &Eigen,
+        assign: &[usize],
+        c: &DMatrix<f64>,
+    ) {
+        let k = self.speeds.len();
+        self.speeds.push(to);
+        let mut crossing = false;
+        for (b, &j) in assign.iter().enumerate() {
+            let z = e1.values[j];
+            if let Some(last) = self.values[b].last() {
+                crossing |= (last.re < 0.0) != (z.re < 0.0);
+            }
+            self.values[b].push(z);
+            self.index[b].push(j);
+            self.correlation[b].push(c[(from_perm[b], j)]);
+        }
+        if crossing {
+            if self.kept.last().is_none_or(|(i, _)| *i + 1 != k) {
+                self.kept.push((k - 1, from.clone()));
+            }
+            self.kept.push((k, e1.clone()));
+        }
+    }
+
     /// Minimum correlation along branch `b` (its tracking confidence).
     pub fn confidence(&self, b: usize) -> f64 {
         self.correlation[b].iter().copied().fold(1.0, f64::min)
@@ -140,7 +187,10 @@ pub fn correlation_matrix(from: &Eigen, to: &Eigen) -> DMatrix<f64> {
 
 /// `X Y` for complex matrices as four real products (nalgebra multiplies
 /// real matrices with a blocked kernel, complex ones entry by entry).
-fn complex_product(x: &DMatrix<Complex<f64>>, y: &DMatrix<Complex<f64>>) -> DMatrix<Complex<f64>> {
+pub(super) fn complex_product(
+    x: &DMatrix<Complex<f64>>,
+    y: &DMatrix<Complex<f64>>,
+) -> DMatrix<Complex<f64>> {
     let (xr, xi) = (x.map(|z| z.re), x.map(|z| z.im));
     let (yr, yi) = (y.map(|z| z.re), y.map(|z| z.im));
     let re = &xr * &yr - &xi * &yi;
@@ -236,6 +286,7 @@ pub fn track_with(
             .max_total_refinements
             .unwrap_or_else(|| default_refinement_budget(grid.len())),
         budget_exhausted: None,
+        kept: vec![],
     };
     let mut head = Head {
         speed: s0,
@@ -292,11 +343,52 @@ fn step(
         Err(FlutterError::Eigen { .. }) if can_refine => return bisect(head, None, src, out),
         Err(err) => return Err(err),
     };
-    let n = head.perm.len();
     let c = from_grid
         .then(|| (src.corr_at)(head.speed, to))
         .flatten()
         .unwrap_or_else(|| correlation_matrix(&head.eig, &e1));
+    let (assign, worst, last) = correlation_assign(&head, to, &e1, &c);
+    if worst < opts.min_correlation && opts.predictor {
+        if let Some(m) = (src.link_at)(head.speed, &head.eig, to, &e1) {
+            let assign: Vec<usize> = head.perm.iter().map(|&i| m[i]).collect();
+            out.push(&head.eig, &head.perm, to, &e1, &assign, &c);
+            return Ok(Head {
+                speed: to,
+                eig: e1,
+                perm: assign,
+                prev: Some((head.speed, last)),
+            });
+        }
+    }
+    if worst < opts.min_correlation && can_refine {
+        return bisect(head, Some(e1), src, out);
+    }
+    if worst < opts.min_correlation {
+        out.weak_steps.push(to);
+        if depth < opts.max_refinements && out.budget_exhausted.is_none() {
+            out.budget_exhausted = Some(to);
+        }
+    }
+    out.push(&head.eig, &head.perm, to, &e1, &assign, &c);
+    Ok(Head {
+        speed: to,
+        eig: e1,
+        perm: assign,
+        prev: Some((head.speed, last)),
+    })
+}
+
+/// The correlation assignment of a step from `head` to `e1` at `to`
+/// (module docs: correlation `c` times the distance weight around the
+/// linear predictor, Hungarian assignment): per branch the pair of `e1`,
+/// the smallest assigned score, and the branch values at `head`.
+fn correlation_assign(
+    head: &Head,
+    to: f64,
+    e1: &Eigen,
+    c: &DMatrix<f64>,
+) -> (Vec<usize>, f64, Vec<Complex<f64>>) {
+    let n = head.perm.len();
     // last values per branch
     let last: Vec<Complex<f64>> = head.perm.iter().map(|&i| head.eig.values[i]).collect();
     // linear predictor per branch (no predictor on the first step: eigenvector correlation alone)
@@ -324,46 +416,31 @@ fn step(
     let worst = (0..n)
         .map(|b| score[(b, assign[b])])
         .fold(f64::INFINITY, f64::min);
-    if worst < opts.min_correlation && opts.predictor {
-        if let Some(m) = (src.link_at)(head.speed, &head.eig, to, &e1) {
-            out.speeds.push(to);
-            let assign: Vec<usize> = head.perm.iter().map(|&i| m[i]).collect();
-            for b in 0..n {
-                let j = assign[b];
-                out.values[b].push(e1.values[j]);
-                out.index[b].push(j);
-                out.correlation[b].push(c[(head.perm[b], j)]);
-            }
-            return Ok(Head {
-                speed: to,
-                eig: e1,
-                perm: assign,
-                prev: Some((head.speed, last)),
-            });
-        }
-    }
-    if worst < opts.min_correlation && can_refine {
-        return bisect(head, Some(e1), src, out);
-    }
-    if worst < opts.min_correlation {
-        out.weak_steps.push(to);
-        if depth < opts.max_refinements && out.budget_exhausted.is_none() {
-            out.budget_exhausted = Some(to);
-        }
-    }
-    out.speeds.push(to);
-    for b in 0..n {
-        let j = assign[b];
-        out.values[b].push(e1.values[j]);
-        out.index[b].push(j);
-        out.correlation[b].push(c[(head.perm[b], j)]);
-    }
-    Ok(Head {
-        speed: to,
-        eig: e1,
-        perm: assign,
-        prev: Some((head.speed, last)),
-    })
+    (assign, worst, last)
+}
+
+/// The correlation assignment of a continuation step (used where the
+/// predictor match is ambiguous at the smallest step): from the
+/// decomposition `e0` at `from` (branch `b` at `perm[b]`, the branch values
+/// at the speed before `prev`) to `e1` at `to`. Returns the assignment per
+/// branch, its smallest score and the correlation matrix.
+pub(super) fn correlation_step(
+    from: f64,
+    e0: &Eigen,
+    perm: &[usize],
+    prev: Option<(f64, Vec<Complex<f64>>)>,
+    to: f64,
+    e1: &Eigen,
+) -> (Vec<usize>, f64, DMatrix<f64>) {
+    let head = Head {
+        speed: from,
+        eig: e0.clone(),
+        perm: perm.to_vec(),
+        prev,
+    };
+    let c = correlation_matrix(e0, e1);
+    let (assign, worst, _) = correlation_assign(&head, to, e1, &c);
+    (assign, worst, c)
 }
 
 /// Maximum-weight perfect assignment (Hungarian algorithm, O(n^3)) on a
