@@ -1,12 +1,14 @@
 //! Flutter benchmarks on mAEWing2: the 30-120 kt sweep with mode tracking
 //! (1001 speeds; with the default predictor-matched tracker and with the
-//! eigenvector-correlation tracker, `TrackOptions::predictor` off), and the
-//! BFF point with its full parameter gradient.
+//! eigenvector-correlation tracker, `TrackOptions::predictor` off; and by
+//! continuation from the same 0.09 kt first step, `Method::Continuation`,
+//! with the same crossings), and the BFF point with its full parameter
+//! gradient.
 //!
 //! `cargo bench --bench flutter -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use flexdyn::analysis::flutter::{flutter, resolve, Direction, PointKind, SweepOptions};
+use flexdyn::analysis::flutter::{flutter, resolve, Direction, Method, PointKind, SweepOptions};
 use flexdyn::evaluate::sensitivity::point_gradient;
 use flexdyn::model::ModelKind;
 use std::hint::black_box;
@@ -34,6 +36,16 @@ fn benches(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 flutter(black_box(&v), ModelKind::Elastic, &corr, &mut |_, _| {}).expect("sweep")
+            })
+        },
+    );
+    let mut cont = opts;
+    cont.method = Method::Continuation;
+    c.bench_function(
+        "maewing2 sweep 30-120 kt by continuation from 0.09 kt, tracking + crossings",
+        |b| {
+            b.iter(|| {
+                flutter(black_box(&v), ModelKind::Elastic, &cont, &mut |_, _| {}).expect("sweep")
             })
         },
     );

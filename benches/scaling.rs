@@ -8,6 +8,8 @@
 //!   `A`), what a sweep does at every speed;
 //! - `sweep`: `analysis::flutter::flutter`, 30-160 kt by 2 kt (66 grid
 //!   speeds, plus the tracker's bisections and the crossings' refinement);
+//!   `continuation/N`, the same sweep by continuation from a 2 kt first
+//!   step (`Method::Continuation`);
 //! - `point_gradient`: `flutter::point_gradient` at the first destabilizing
 //!   flutter point of that sweep (all parameters; reverse pass,
 //!   `model::adjoint`); `value_only/N`, the same call without derivatives
@@ -25,7 +27,7 @@
 //! `cargo run --release --example scaling_chart`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use flexdyn::analysis::flutter::{flutter, Direction, PointKind, SweepOptions};
+use flexdyn::analysis::flutter::{flutter, Direction, Method, PointKind, SweepOptions};
 use flexdyn::analysis::modes;
 use flexdyn::evaluate::sensitivity::{self, point_gradient, point_gradient_with};
 use flexdyn::evaluate::{evaluate, Derivatives, Design, Output, Request};
@@ -73,6 +75,13 @@ fn benches(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::from_parameter(n), v, |b, v| {
             b.iter(|| {
                 flutter(black_box(v), ModelKind::Elastic, &opts, &mut |_, _| {}).expect("sweep")
+            })
+        });
+        let mut cont = opts;
+        cont.method = Method::Continuation;
+        g.bench_with_input(BenchmarkId::new("continuation", n), v, |b, v| {
+            b.iter(|| {
+                flutter(black_box(v), ModelKind::Elastic, &cont, &mut |_, _| {}).expect("sweep")
             })
         });
         let s = flutter(v, ModelKind::Elastic, &opts, &mut |_, _| {}).expect("sweep");

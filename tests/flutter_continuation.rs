@@ -5,9 +5,7 @@
 //! the locus at the accepted speeds equals a fresh decomposition there;
 //! a bad method name is a typed error.
 
-use flexdyn::analysis::flutter::{
-    flutter, FlutterError, FlutterSweep, Method, SweepOptions,
-};
+use flexdyn::analysis::flutter::{flutter, FlutterError, FlutterSweep, Method, SweepOptions};
 use flexdyn::linalg::eigen;
 use flexdyn::model::{state_matrix, ModelKind};
 use flexdyn::vehicle::Vehicle;
@@ -21,7 +19,10 @@ fn both(v: &Vehicle<f64>, kind: ModelKind) -> (FlutterSweep, FlutterSweep) {
     let grid = flutter(v, kind, &opts, &mut |_, _| {}).expect("grid sweep");
     opts.method = Method::Continuation;
     let cont = flutter(v, kind, &opts, &mut |_, _| {}).expect("continuation sweep");
-    assert_eq!((grid.method, cont.method), (Method::Grid, Method::Continuation));
+    assert_eq!(
+        (grid.method, cont.method),
+        (Method::Grid, Method::Continuation)
+    );
     (grid, cont)
 }
 
@@ -70,7 +71,10 @@ fn same_crossings(what: &str, kt: f64, a: &FlutterSweep, b: &FlutterSweep) {
 fn locus_is_fresh(what: &str, v: &Vehicle<f64>, kind: ModelKind, s: &FlutterSweep) {
     let (from, to) = (s.speeds[0], *s.speeds.last().unwrap());
     let kt = v.units.speed_per_kt();
-    assert!((from - 30.0 * kt).abs() < 1e-12 && (to - 160.0 * kt).abs() < 1e-9, "{what}");
+    assert!(
+        (from - 30.0 * kt).abs() < 1e-12 && (to - 160.0 * kt).abs() < 1e-9,
+        "{what}"
+    );
     assert!(s.speeds.windows(2).all(|w| w[1] > w[0]), "{what}");
     let mut fixed = v.clone();
     fixed.flight.air = flexdyn::vehicle::Air::Density(v.density());
@@ -187,7 +191,10 @@ fn method_names_parse_and_bad_ones_are_typed_errors() {
         other => panic!("{other:?}"),
     }
     let e = "".parse::<Method>().unwrap_err();
-    assert!(e.to_string().contains("expected `grid` or `continuation`"), "{e}");
+    assert!(
+        e.to_string().contains("expected `grid` or `continuation`"),
+        "{e}"
+    );
     // JSON name
     assert_eq!(
         serde_json::to_value(Method::Continuation).unwrap(),

@@ -17,10 +17,11 @@
 //! rejected step, not a missed crossing.
 //!
 //! **Step control.** The first step is the user's `step`; after an
-//! accepted step the next is scaled by `sqrt(TARGET / ratio)` (the
-//! predictor error grows as `h^2`; `ratio` is how close the match came to
-//! ambiguity), by a factor between 1/2 and 2, and kept between
-//! `step / 2^max_refinements` and `max(step, (to - from) / 32)`. A rejected
+//! accepted step of length `h1` the next aims at `h1 sqrt(TARGET / ratio)`
+//! (the predictor error grows as `h^2`; `ratio` is how close the match
+//! came to ambiguity), at least `h1 / 2` and at most twice the step
+//! planned, and is kept between `step / 2^max_refinements` and
+//! `max(step, (to - from) / 32)`. A rejected
 //! step (ambiguous match, failed Hermite check, a decomposition that
 //! failed at the trial speed) is halved; each halving counts as a
 //! refinement against the same budget as the grid tracker's bisections
@@ -172,7 +173,7 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
         let reach = cur.speed + h * (1.0 + 1e-9);
         let t1 = ahead
             .iter()
-            .filter(|p| p.speed <= reach)
+            .filter(|p| p.speed <= reach && p.speed >= cur.speed + 0.5 * h)
             .map(|p| p.speed)
             .fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.max(s))))
             .unwrap_or_else(|| {
@@ -241,8 +242,10 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
             Some((m, ratio)) => {
                 let assign: Vec<usize> = perm.iter().map(|&i| m[i]).collect();
                 let c = track::correlation_matrix(&cur.eig, &p1.eig);
-                let grow = (TARGET / ratio.max(1e-12)).sqrt().clamp(0.5, 2.0);
-                h = (h1 * grow).clamp(h_min, h_max);
+                // the error grows as h^2: the step that would reach TARGET,
+                // at most twice the planned one and at least half the taken one
+                let aim = h1 * (TARGET / ratio.max(1e-12)).sqrt();
+                h = aim.clamp(0.5 * h1, 2.0 * h.max(h1)).clamp(h_min, h_max);
                 (assign, c)
             }
             None if can_refine && !smallest => {
