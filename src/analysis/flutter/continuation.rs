@@ -32,8 +32,9 @@
 //! (with `budget_exhausted` set when the budget ran out): the tracking
 //! statuses mean what they mean for the grid.
 //!
-//! **Two cores.** Each iteration decomposes the trial speed `V + h` and
-//! the speculative next one `V + 2h` in parallel (rayon); a point not used
+//! **Two cores.** From [`SPECULATE_FROM`] states on, each iteration
+//! decomposes the trial speed `V + h` and the speculative next one
+//! `V + 2h` in parallel (rayon); a point not used
 //! yet is kept for the following steps (after a rejection the old trial
 //! speed is the new speculative one, after an acceptance the speculative
 //! speed is the next trial).
@@ -53,6 +54,10 @@ const TARGET: f64 = 0.25;
 
 /// Largest step as a fraction of the speed range.
 const MAX_SPAN: f64 = 1.0 / 32.0;
+
+/// Smallest state count for which the speculative next speed is decomposed
+/// on the second core (below it the hand-off costs more than it saves).
+const SPECULATE_FROM: usize = 30;
 
 /// Interior samples of the Hermite sign check.
 const SAMPLES: usize = 32;
@@ -102,6 +107,19 @@ fn hermite_sign_changes(r0: f64, m0: f64, r1: f64, m1: f64) -> usize {
     changes
 }
 
+/// Whether no branch's `Re lambda` hides a crossing inside the step
+/// `p0 -> p1` (the cubic Hermite interpolant with the exact slopes changes
+/// sign exactly when the ends do): pair `i` of `p0` continuing as pair
+/// `j` of `p1` for `i = perm[b]`, `j = assign[b]`.
+fn hermite_ok(p0: &Point, p1: &Point, perm: &[usize], assign: &[usize]) -> bool {
+    let h = p1.speed - p0.speed;
+    perm.iter().zip(assign).all(|(&i, &j)| {
+        let (r0, r1) = (p0.eig.values[i].re, p1.eig.values[j].re);
+        let ends = usize::from((r0 < 0.0) != (r1 < 0.0));
+        hermite_sign_changes(r0, h * p0.rate[i].re, r1, h * p1.rate[j].re) == ends
+    })
+}
+
 /// The predictor match of the step `p0 -> p1` (`assign[i] = j`: pair `i`
 /// of `p0` continues as pair `j` of `p1`) and its ratio, or `None` where
 /// the step must be refined (module docs).
@@ -114,14 +132,8 @@ fn judge(p0: &Point, p1: &Point) -> Option<(Vec<usize>, f64)> {
     let dl0: Vec<Complex<f64>> = p0.rate.iter().map(|r| r * h).collect();
     let dl1: Vec<Complex<f64>> = p1.rate.iter().map(|r| r * h).collect();
     let m = match_changes(&p0.eig, &dl0, &p1.eig, &dl1, &vec![0.0; n])?;
-    for (i, &j) in m.assign.iter().enumerate() {
-        let (r0, r1) = (p0.eig.values[i].re, p1.eig.values[j].re);
-        let ends = usize::from((r0 < 0.0) != (r1 < 0.0));
-        if hermite_sign_changes(r0, dl0[i].re, r1, dl1[j].re) != ends {
-            return None;
-        }
-    }
-    Some((m.assign, m.ratio))
+    let identity: Vec<usize> = (0..n).collect();
+    hermite_ok(p0, p1, &identity, &m.assign).then_some((m.assign, m.ratio))
 }
 
 /// The computed point at `speed` among `ahead` (within rounding of the
@@ -145,7 +157,8 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
     let depth = i32::try_from(opts.track.max_refinements).unwrap_or(i32::MAX);
     let h_min = opts.step * 0.5f64.powi(depth);
     let h_max = opts.step.max((to - from) * MAX_SPAN);
-    let mut h = opts.step.min(h_max);
+    let h_floor = opts.step.min(h_max);
+    let mut h = h_floor;
     let mut cur = point(sys, from)?;
     let e0 = cur.eig.clone();
     let n = e0.len();
@@ -184,7 +197,8 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
                     t
                 }
             });
-        let t2 = if t1 < to {
+        // speculate only where a decomposition outweighs a thread hand-off
+        let t2 = if t1 < to && n >= SPECULATE_FROM {
             let t = t1 + h;
             if t >= to - 0.01 * h {
                 to
@@ -243,34 +257,64 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
                 let assign: Vec<usize> = perm.iter().map(|&i| m[i]).collect();
                 let c = track::correlation_matrix(&cur.eig, &p1.eig);
                 // the error grows as h^2: the step that would reach TARGET,
-                // at most twice the planned one and at least half the taken one
+                // at most twice the planned one and at least half the taken
+                // one; below the user's step (where the correlation decides
+                // as on the grid) at least doubled, as a bisection climbs
                 let aim = h1 * (TARGET / ratio.max(1e-12)).sqrt();
-                h = aim.clamp(0.5 * h1, 2.0 * h.max(h1)).clamp(h_min, h_max);
+                h = aim
+                    .clamp(0.5 * h1, 2.0 * h.max(h1))
+                    .max(h_floor.min(2.0 * h1))
+                    .clamp(h_min, h_max);
                 (assign, c)
-            }
-            None if can_refine && !smallest => {
-                out.refinements += 1;
-                h = 0.5 * h1;
-                ahead.push(p1);
-                continue;
             }
             None => {
-                let (assign, worst, c) = track::correlation_step(
-                    cur.speed,
-                    &cur.eig,
-                    &perm,
-                    prev.clone(),
-                    p1.speed,
-                    &p1.eig,
-                );
-                if worst < opts.track.min_correlation {
-                    out.weak_steps.push(p1.speed);
-                    if !smallest && out.budget_exhausted.is_none() {
-                        out.budget_exhausted = Some(p1.speed);
+                // at the grid's step or finer, the grid's rule: a step the
+                // eigenvector correlation settles is accepted
+                let corr = (h1 <= h_floor * (1.0 + 1e-9)).then(|| {
+                    track::correlation_step(
+                        cur.speed,
+                        &cur.eig,
+                        &perm,
+                        prev.clone(),
+                        p1.speed,
+                        &p1.eig,
+                    )
+                });
+                let strong = corr.as_ref().is_some_and(|(assign, worst, _)| {
+                    *worst >= opts.track.min_correlation && hermite_ok(&cur, &p1, &perm, assign)
+                });
+                match corr {
+                    Some((assign, _, c)) if strong => {
+                        h = h_floor.min(2.0 * h1).clamp(h_min, h_max);
+                        (assign, c)
+                    }
+                    _ if can_refine && !smallest => {
+                        out.refinements += 1;
+                        h = 0.5 * h1;
+                        ahead.push(p1);
+                        continue;
+                    }
+                    corr => {
+                        let (assign, worst, c) = corr.unwrap_or_else(|| {
+                            track::correlation_step(
+                                cur.speed,
+                                &cur.eig,
+                                &perm,
+                                prev.clone(),
+                                p1.speed,
+                                &p1.eig,
+                            )
+                        });
+                        if worst < opts.track.min_correlation {
+                            out.weak_steps.push(p1.speed);
+                            if !smallest && out.budget_exhausted.is_none() {
+                                out.budget_exhausted = Some(p1.speed);
+                            }
+                        }
+                        h = h_floor.min(2.0 * h1).clamp(h_min, h_max);
+                        (assign, c)
                     }
                 }
-                h = h1.clamp(h_min, h_max);
-                (assign, c)
             }
         };
         out.push(&cur.eig, &perm, p1.speed, &p1.eig, &assign, &c);

@@ -71,9 +71,10 @@ fn separated(d: f64, err: f64) -> bool {
 /// Nearest and second-nearest distance from `p` to `values` (index of the
 /// nearest).
 fn nearest(values: &[Complex<f64>], p: Complex<f64>) -> (usize, f64, f64) {
+    // squared distances (no hypot), the root taken of the two kept
     let (mut best, mut d1, mut d2) = (0, f64::INFINITY, f64::INFINITY);
     for (j, z) in values.iter().enumerate() {
-        let d = (z - p).norm();
+        let d = (z - p).norm_sqr();
         if d < d1 {
             d2 = d1;
             d1 = d;
@@ -82,7 +83,7 @@ fn nearest(values: &[Complex<f64>], p: Complex<f64>) -> (usize, f64, f64) {
             d2 = d;
         }
     }
-    (best, d1, d2)
+    (best, d1.sqrt(), d2.sqrt())
 }
 
 /// The match `result[i] = j` (pair `i` of `e0` continues as pair `j` of
