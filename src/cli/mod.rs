@@ -192,7 +192,7 @@ pub enum Command {
     Serve(serve::ServeArgs),
     /// Derivatives from the geometry (vortex lattice / strip theory), beside the file's tables.
     Aero {
-        /// Aircraft file with a [geometry] section.
+        /// Aircraft file with a `[geometry]` section.
         file: PathBuf,
         /// Print one JSON document.
         #[arg(long)]
@@ -215,9 +215,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run a study's [optimize] section: progress, history, charts, final aircraft file.
+    /// Run a study's `[optimize]` section: progress, history, charts, final aircraft file.
     Optimize {
-        /// Study file (TOML) with an [optimize] section.
+        /// Study file (TOML) with an `[optimize]` section.
         study: PathBuf,
         /// Output folder (default: `out/<study name>`); holds the checkpoint.
         #[arg(long)]

@@ -9,7 +9,7 @@ use super::zeros::check_shapes;
 use super::LinalgError;
 
 /// The constant `K` in `G(s) = K prod(s - z_i) / prod(s - p_j)` for a SISO
-/// system, given its zeros (e.g. from [`transmission_zeros`]) and poles (the
+/// system, given its zeros (e.g. from [`transmission_zeros`](super::transmission_zeros)) and poles (the
 /// eigenvalues of `A`).
 ///
 /// `G(s0) = C (s0 I - A)^-1 B + D` is evaluated by complex LU at three points
@@ -87,7 +87,7 @@ pub fn siso_gain(
 
 /// Real coefficients, highest power first, of the monic polynomial
 /// `prod(s - r_i)`: `[1, c_1, ..., c_n]`. The roots should be closed under
-/// conjugation (as [`transmission_zeros`] and eigenvalues of real matrices
+/// conjugation (as [`transmission_zeros`](super::transmission_zeros) and eigenvalues of real matrices
 /// are); the imaginary parts of the coefficients, zero for such root sets up
 /// to rounding, are dropped.
 pub fn poly_from_roots(roots: &[Complex<f64>]) -> Vec<f64> {

@@ -3,7 +3,7 @@
 //! are design variables: flaps ordered along the span and apart by a gap,
 //! inside the span, and at least a minimum size. [`placement_problem`]
 //! turns them into linear constraints of a
-//! [`DesignProblem`](super::DesignProblem)
+//! [`DesignProblem`]
 //! ([`DesignProblem::with_linear`]) whose objective and constraints are
 //! residues of the paper's Eq. 46 (`residue(q_cb,delta_3,short_period)`).
 

@@ -9,7 +9,7 @@
 //! so that with all loops `u = K y + r` (`K = sum_l gain_l blend_l e_l^T`).
 //! Gains and blend weights are registry parameters (`feedback[0].gain`,
 //! `feedback[0].blend[1]`), hence design variables with exact derivatives;
-//! the closed loop is formed in [`crate::model::assemble`]
+//! the closed loop is formed in [`crate::model::assemble()`]
 //! ([`crate::model::feedback`]).
 //!
 //! ```toml

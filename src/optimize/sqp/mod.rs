@@ -1,10 +1,10 @@
 //! Sequential quadratic programming as an argmin [`Solver`].
 //!
 //! One iteration at `x_k` (Nocedal & Wright, Algorithm 18.3, line-search SQP):
-//! 1. Hessian model `B_k`: damped BFGS ([`hessian::damped_bfgs`]) or the
+//! 1. Hessian model `B_k`: damped BFGS (`hessian::damped_bfgs`) or the
 //!    problem's exact Hessian of the Lagrangian made positive definite
-//!    ([`hessian::convexify`]).
-//! 2. QP subproblem by clarabel ([`crate::optimize::qp`]); elastic QP with a
+//!    (`hessian::convexify`).
+//! 2. QP subproblem by clarabel (`optimize::qp`); elastic QP with a
 //!    steered penalty when the linearization is inconsistent, and an
 //!    infeasibility verdict at a stationary point of the violation.
 //! 3. Scaled KKT residual at `x_k` with the QP multipliers; stop when below

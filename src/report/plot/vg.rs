@@ -39,7 +39,7 @@ impl RootBranch {
 pub struct Crossing {
     /// Speed, in the charts' x unit.
     pub speed: f64,
-    /// Frequency at the crossing [Hz] (0 for a real root).
+    /// Frequency at the crossing \[Hz\] (0 for a real root).
     pub frequency_hz: f64,
     /// Destabilizing (filled diamond) or restabilizing (open diamond).
     pub destabilizing: bool,
@@ -217,7 +217,7 @@ pub fn v_g(
     line_chart_with_markers(&a, &series, &crossing_markers(crossings, false))
 }
 
-/// V-f chart: damped frequency `Im / 2 pi` [Hz] of each branch against
+/// V-f chart: damped frequency `Im / 2 pi` \[Hz\] of each branch against
 /// speed, one line per conjugate pair (real roots at 0 Hz), crossings as
 /// diamonds at their frequency. Errors as for [`v_g`].
 pub fn v_f(

@@ -1,4 +1,4 @@
-//! The `[optimize]` study section: [`spec`] parses and checks it, [`run`]
+//! The `[optimize]` study section: [`spec`] parses and checks it, [`run()`]
 //! solves it (SQP, L-BFGS or Gauss-Newton over the evaluation path) and
 //! documents the result, [`files`] writes its history, charts and the
 //! final aircraft file.
