@@ -26,14 +26,7 @@ pub fn line_chart_with_markers(
 ) -> Result<String, PlotError> {
     check_series(series)?;
     let size = axes.size.unwrap_or(DEFAULT_SIZE);
-    let (mut xs, mut ys) = plottable(series, axes.log_x, axes.log_y);
-    if xs.is_empty() {
-        return Err(PlotError::NoFiniteData);
-    }
-    for (mx, my) in marker_points(markers) {
-        xs.push(mx);
-        ys.push(my);
-    }
+    let (xs, ys) = data_extent(axes, series, markers)?;
     let (x, y) = numeric_axes(axes, size, xs, ys, 0.0, 0.05)?;
     let mut legend: Vec<LegendEntry> = series
         .iter()

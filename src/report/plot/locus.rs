@@ -20,14 +20,7 @@ pub fn root_locus(
 ) -> Result<String, PlotError> {
     check_series(branches)?;
     let size = axes.size.unwrap_or(DEFAULT_SIZE);
-    let (mut xs, mut ys) = plottable(branches, axes.log_x, axes.log_y);
-    if xs.is_empty() {
-        return Err(PlotError::NoFiniteData);
-    }
-    for (mx, my) in marker_points(markers) {
-        xs.push(mx);
-        ys.push(my);
-    }
+    let (mut xs, ys) = data_extent(axes, branches, markers)?;
     if !axes.log_x {
         xs.push(0.0);
     }

@@ -30,8 +30,27 @@ fn marker_symbol(m: &Marker) -> Symbol {
     }
 }
 
+/// The finite data points of `series` (on the axes' log scales) and of
+/// `markers`, for range fitting; [`PlotError::NoFiniteData`] when the series
+/// have none (markers alone do not make a chart).
+pub(super) fn data_extent(
+    axes: &Axes,
+    series: &[Series],
+    markers: &[Marker],
+) -> Result<(Vec<f64>, Vec<f64>), PlotError> {
+    let (mut xs, mut ys) = plottable(series, axes.log_x, axes.log_y);
+    if xs.is_empty() {
+        return Err(PlotError::NoFiniteData);
+    }
+    for (mx, my) in marker_points(markers) {
+        xs.push(mx);
+        ys.push(my);
+    }
+    Ok((xs, ys))
+}
+
 /// Finite markers, for range fitting.
-pub(super) fn marker_points(markers: &[Marker]) -> impl Iterator<Item = (f64, f64)> + '_ {
+fn marker_points(markers: &[Marker]) -> impl Iterator<Item = (f64, f64)> + '_ {
     markers
         .iter()
         .filter(|m| m.x.is_finite() && m.y.is_finite())
