@@ -11,6 +11,11 @@ For each matrix: the median over repeated runs of `numpy.linalg.eig(A)`
 microseconds; and for mAEWing2 the three decompositions of the "full
 analysis" (rigid, elastic, SEA) together. One BLAS thread, as flexdyn's
 kernels run sequentially.
+
+With a second argument, e.g. `target/numpy_eig.json`, the random-aircraft
+medians are also written there as JSON (`{"states": [...], "eig_us": [...],
+"eig_inv_us": [...]}`); `cargo run --release --example scaling_chart` draws
+them beside flexdyn's per-speed decomposition when that file exists.
 """
 
 import json
@@ -25,8 +30,9 @@ def median_us(stmt, number):
     return sorted(runs)[len(runs) // 2] / number * 1e6
 
 
-def main(path):
+def main(path, out=None):
     doc = json.load(open(path))
+    rows = {"numpy": np.__version__, "states": [], "eig_us": [], "eig_inv_us": []}
     print("numpy", np.__version__)
     mats = {k: np.array(v) for k, v in doc["maewing2"].items()}
     print("maewing2: rigid + elastic + SEA eig: %.1f us" % median_us(
@@ -40,7 +46,15 @@ def main(path):
         t_eig = median_us(lambda: np.linalg.eig(a), number)
         t_inv = median_us(lambda: np.linalg.inv(np.linalg.eig(a)[1]), number)
         print("%3s modes (%3d states): eig %.1f us, eig + inv %.1f us" % (modes, n, t_eig, t_inv))
+        rows["states"].append(n)
+        rows["eig_us"].append(t_eig)
+        rows["eig_inv_us"].append(t_inv)
+    if out is not None:
+        with open(out, "w") as f:
+            json.dump(rows, f, indent=1)
+        print("wrote", out)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "flexdyn-matrices.json")
+    main(sys.argv[1] if len(sys.argv) > 1 else "flexdyn-matrices.json",
+         sys.argv[2] if len(sys.argv) > 2 else None)

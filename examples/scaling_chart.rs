@@ -7,6 +7,11 @@
 //! - `docs/figures/eigen_kernels.svg`: `cargo bench --bench eigen` (the
 //!   small-matrix kernel and faer's `evd_real` against size: the crossover).
 //!
+//! If `target/numpy_eig.json` exists (written by `benches/numpy_eig.py
+//! MATRICES target/numpy_eig.json`), NumPy's `eig` + `inv` (LAPACK dgeev and
+//! the left vectors, one BLAS thread) on the same matrices is drawn beside
+//! the per-speed decomposition.
+//!
 //! `cargo run --release --example scaling_chart` (prints the medians, µs).
 
 use flexdyn::report::plot::{line_chart, write_svg, Axes, Series};
@@ -31,6 +36,27 @@ fn series(root: &Path, group: &str, ids: &[(String, f64)], label: &str) -> Optio
     (!x.is_empty()).then(|| Series::new(label, x, y))
 }
 
+/// NumPy's `eig` + `inv` medians from `benches/numpy_eig.py` (`None` if
+/// the file is absent or not what that script writes).
+fn numpy_series(path: &Path) -> Option<Series> {
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+    let column = |key: &str| -> Option<Vec<f64>> {
+        doc[key].as_array()?.iter().map(|v| v.as_f64()).collect()
+    };
+    let (x, y) = (column("states")?, column("eig_inv_us")?);
+    for (x, y) in x.iter().zip(&y) {
+        println!("{:>16} {x:>5} states: {y:12.1} us", "numpy eig+inv");
+    }
+    let version = doc["numpy"].as_str().unwrap_or("?");
+    (x.len() == y.len() && !x.is_empty()).then(|| {
+        Series::new(
+            format!("NumPy {version} eig + inv (LAPACK, 1 thread)"),
+            x,
+            y,
+        )
+    })
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/criterion");
     let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/figures");
@@ -46,10 +72,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("point_gradient", "flutter point gradient, all parameters"),
         ("sea_jacobian", "SEA Jacobian, all parameters"),
     ];
-    let s: Vec<Series> = workloads
+    let mut s: Vec<Series> = workloads
         .iter()
         .filter_map(|(g, label)| series(&root, g, &by_modes, label))
         .collect();
+    if let Some(numpy) = numpy_series(&root.join("../numpy_eig.json")) {
+        s.push(numpy);
+    }
     if s.is_empty() {
         return Err(
             "no scaling medians under target/criterion: run `cargo bench --bench scaling`".into(),
