@@ -201,3 +201,42 @@ fn method_names_parse_and_bad_ones_are_typed_errors() {
         serde_json::json!("continuation")
     );
 }
+
+/// The study file's `[flutter] method`: `continuation` gives the same
+/// crossings as the default grid (the points as reported, rounded by
+/// neither), its document says which method ran; a bad name is an error
+/// naming the choices.
+#[test]
+fn study_flutter_method_field() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/maewing2/study.toml");
+    let mut s = flexdyn::study::load(path).unwrap();
+    let points = |s: &flexdyn::study::LoadedStudy| {
+        let (r, _) = flexdyn::study::run(s).unwrap();
+        let f = r.flutter.expect("flutter section");
+        let v = serde_json::to_value(&f).unwrap();
+        (v["method"].clone(), f.points)
+    };
+    let (m0, grid) = points(&s);
+    assert_eq!(m0, serde_json::json!("grid"));
+    s.study.flutter.as_mut().unwrap().method = "continuation".into();
+    let (m1, cont) = points(&s);
+    assert_eq!(m1, serde_json::json!("continuation"));
+    assert_eq!(grid.len(), cont.len());
+    assert!(!grid.is_empty());
+    for (p, q) in grid.iter().zip(&cont) {
+        // both converged to 1e-7 kt from their own brackets
+        assert!(p.branch == q.branch && p.kind == q.kind && p.direction == q.direction);
+        assert!(
+            (p.speed - q.speed).abs() < 1e-6,
+            "{} vs {}",
+            p.speed,
+            q.speed
+        );
+    }
+    s.study.flutter.as_mut().unwrap().method = "bogus".into();
+    let e = flexdyn::study::run(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("expected `grid` or `continuation`") && e.contains("bogus"),
+        "{e}"
+    );
+}
