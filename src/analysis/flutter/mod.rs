@@ -23,6 +23,7 @@
 
 mod continuation;
 mod crossing;
+mod hungarian;
 pub mod ks;
 mod lift;
 pub mod predict;
