@@ -26,10 +26,12 @@ use super::plan::{Base, Plan};
 use super::{Design, OutputValue};
 use crate::analysis::flutter::point_cotangents;
 use crate::analysis::AnalysisError;
-use crate::model::adjoint::{
-    applies, contract, is_local, local_cotangent, open_cotangent, open_kind, registry_vector,
+use crate::model::adjoint::{applies, contract, is_local, local_bars, open_cotangent, open_kind};
+use crate::model::adjoint_io::{
+    contract_model, is_local_io, local_bars_io, open_cotangent_io, Cotangent,
 };
-use crate::model::state_matrix;
+use crate::model::{assemble, state_matrix, StateSpace};
+use crate::vehicle::Vehicle;
 use crate::Scalar;
 use nalgebra::{Complex, Const, DMatrix, U1};
 use num_dual::DualSVec64;
@@ -38,14 +40,31 @@ use num_dual::DualSVec64;
 /// mass, `Iyy`, area, chord: 6 on a table aircraft, so one block).
 const BLOCK: usize = 8;
 
-/// One output handled here: its cotangent on the model's `A` at a speed.
+/// A plan's cotangent: on `A` alone (poles, `A` entries, crossings) or on
+/// `A`, `B` and `C` (residues).
+enum Cot {
+    A(DMatrix<f64>),
+    Full(Cotangent),
+}
+
+/// One output handled here: its cotangent on the model at a speed.
 struct Job {
     output: usize,
     /// `None`: the design's flight speed; `Some(V0)`: a crossing's speed.
     speed: Option<f64>,
-    g: DMatrix<f64>,
-    /// The cotangent carried to the open-loop `A` (filled by the pass).
-    g_open: DMatrix<f64>,
+    g: Cot,
+    /// The cotangent carried to the open-loop model (filled by the pass;
+    /// `None` if that failed).
+    g_open: Option<Cot>,
+}
+
+/// The f64 vehicle and open-loop model at one speed of the pass.
+struct AtSpeed {
+    speed: Option<f64>,
+    veh: Vehicle<f64>,
+    /// The full open-loop model when a job at this speed reads `B` / `C`.
+    open: Option<StateSpace<f64>>,
+    a_open: DMatrix<f64>,
 }
 
 /// Fill the gradients of the outputs this pass covers; returns, per plan,
@@ -71,7 +90,7 @@ pub(crate) fn fill(
                 output: i,
                 speed,
                 g,
-                g_open: DMatrix::zeros(0, 0),
+                g_open: None,
             });
         }
     }
@@ -79,55 +98,88 @@ pub(crate) fn fill(
         return covered;
     }
     let kind = base.kind;
+    let okind = open_kind(kind);
     let paths = v.param_paths();
     let vars = design.variables();
-    // Reverse pass: the local coefficients of every job.
-    let mut grads: Vec<Option<Vec<f64>>> = Vec::with_capacity(jobs.len());
-    let speeds = distinct_speeds(&jobs);
-    let mut failed = vec![false; speeds.len()];
-    for (s_idx, speed) in speeds.iter().enumerate() {
-        let veh = match speed {
-            Some(s) => v.at_speed(*s),
-            None => v.clone(),
-        };
-        let Ok(a_open) = state_matrix(&veh, open_kind(kind)) else {
-            failed[s_idx] = true;
-            continue;
-        };
-        for job in jobs.iter_mut().filter(|j| same(j.speed, *speed)) {
-            if let Ok(g_open) = open_cotangent(&veh, kind, &a_open, &job.g) {
-                job.g_open = g_open;
-            }
-        }
-    }
+    let any_full = jobs.iter().any(|j| matches!(j.g, Cot::Full(_)));
+    // The f64 vehicle and open-loop model once per distinct speed.
+    let mut at: Vec<AtSpeed> = Vec::new();
     for job in &jobs {
-        let s_idx = speeds.iter().position(|s| same(*s, job.speed));
-        if s_idx.is_none_or(|k| failed[k]) || job.g_open.is_empty() {
-            grads.push(None);
+        if at.iter().any(|s| same(s.speed, job.speed)) {
             continue;
         }
         let veh = match job.speed {
             Some(s) => v.at_speed(s),
             None => v.clone(),
         };
-        let grad = local_cotangent(&veh, &job.g_open).ok().map(|bar| {
-            let reg = registry_vector(v, &bar);
-            let mut g = vec![0.0; vars.len()];
-            for (k, var) in vars.iter().enumerate() {
-                if is_local(paths[var.registry_index].0) {
-                    g[k] = reg[var.registry_index];
+        let full = jobs
+            .iter()
+            .any(|j| same(j.speed, job.speed) && matches!(j.g, Cot::Full(_)));
+        let (open, a_open) = if full {
+            match assemble(&veh, okind) {
+                Ok(m) => {
+                    let a = m.a.clone();
+                    (Some(m), a)
                 }
+                Err(_) => continue,
             }
-            g
+        } else {
+            match state_matrix(&veh, okind) {
+                Ok(a) => (None, a),
+                Err(_) => continue,
+            }
+        };
+        at.push(AtSpeed {
+            speed: job.speed,
+            veh,
+            open,
+            a_open,
         });
-        grads.push(grad);
     }
-    // Forward pass: the other parameters that reach A, through the
+    // Reverse pass: the local coefficients of every job.
+    let mut grads: Vec<Option<Vec<f64>>> = Vec::with_capacity(jobs.len());
+    for job in jobs.iter_mut() {
+        let Some(s) = at.iter().find(|s| same(s.speed, job.speed)) else {
+            grads.push(None);
+            continue;
+        };
+        let n = s.veh.n_modes();
+        let bars = match (&job.g, &s.open) {
+            (Cot::A(g), _) => open_cotangent(&s.veh, kind, &s.a_open, g)
+                .ok()
+                .and_then(|g_open| {
+                    let bars = local_bars(&s.veh, &g_open).ok();
+                    job.g_open = Some(Cot::A(g_open));
+                    bars
+                }),
+            (Cot::Full(g), Some(open)) => {
+                open_cotangent_io(open, kind, n, g).ok().and_then(|g_open| {
+                    let bars = local_bars_io(&s.veh, open, &g_open).ok();
+                    job.g_open = Some(Cot::Full(g_open));
+                    bars
+                })
+            }
+            (Cot::Full(_), None) => None,
+        };
+        grads.push(bars.map(|bars| {
+            vars.iter()
+                .map(|var| bars.get(paths[var.registry_index].0).unwrap_or(0.0))
+                .collect()
+        }));
+    }
+    // Forward pass: the other parameters that reach the model, through the
     // dimensional factors only (a few, whatever the number of modes).
     let others: Vec<usize> = vars
         .iter()
         .enumerate()
-        .filter(|(_, var)| var.enters_state_matrix && !is_local(paths[var.registry_index].0))
+        .filter(|(_, var)| {
+            let p = paths[var.registry_index].0;
+            if any_full {
+                !is_local_io(p)
+            } else {
+                var.enters_state_matrix && !is_local(p)
+            }
+        })
         .map(|(k, _)| k)
         .collect();
     for block in others.chunks(BLOCK) {
@@ -135,24 +187,37 @@ pub(crate) fn fill(
             Some(pos) => DualSVec64::<BLOCK>::from_re(x).derivative(pos),
             None => DualSVec64::from_re(x),
         });
-        for speed in &speeds {
-            let vd_at = match speed {
-                Some(s) => vd.at_speed(DualSVec64::from_re(*s)),
+        for s in &at {
+            let vd_at = match s.speed {
+                Some(sp) => vd.at_speed(DualSVec64::from_re(sp)),
                 None => vd.clone(),
             };
-            let a_t = state_matrix(&vd_at, open_kind(kind));
+            // the full model only if a job here reads B / C
+            let model = if s.open.is_some() {
+                assemble(&vd_at, okind).map(Either::Full)
+            } else {
+                state_matrix(&vd_at, okind).map(Either::A)
+            };
             for (job, grad) in jobs.iter().zip(grads.iter_mut()) {
-                if !same(job.speed, *speed) {
+                if !same(job.speed, s.speed) {
                     continue;
                 }
-                let Ok(a_t) = &a_t else {
+                let (Ok(model), Some(g_open)) = (&model, &job.g_open) else {
                     *grad = None;
                     continue;
                 };
                 let Some(g) = grad.as_mut() else {
                     continue;
                 };
-                let y = contract(&job.g_open, a_t);
+                let y = match (g_open, model) {
+                    (Cot::A(ga), Either::A(a)) => contract(ga, a),
+                    (Cot::A(ga), Either::Full(m)) => contract(ga, &m.a),
+                    (Cot::Full(gf), Either::Full(m)) => contract_model(gf, m),
+                    (Cot::Full(_), Either::A(_)) => {
+                        *grad = None;
+                        continue;
+                    }
+                };
                 let d = y.eps.unwrap_generic(Const::<BLOCK>, U1);
                 for (pos, &k) in block.iter().enumerate() {
                     g[k] = d[pos];
@@ -169,9 +234,30 @@ pub(crate) fn fill(
     covered
 }
 
+/// A lifted open-loop `A` alone or the full model.
+enum Either<T: Scalar> {
+    A(DMatrix<T>),
+    Full(StateSpace<T>),
+}
+
 /// The cotangent of a plan's value on the model's `A` (and the speed of
 /// that `A`), or `None` if the plan is not of that form.
-fn cotangent(base: &Base, plan: &Plan) -> Option<(Option<f64>, DMatrix<f64>)> {
+fn cotangent(base: &Base, plan: &Plan) -> Option<(Option<f64>, Cot)> {
+    if let Plan::Residue { k, j, index } = plan {
+        return super::adjoint_residue::residue_cotangent(
+            &base.model,
+            &base.modal.eigen,
+            *k,
+            *j,
+            *index,
+        )
+        .map(|g| (None, Cot::Full(g)));
+    }
+    cotangent_a(base, plan).map(|(s, g)| (s, Cot::A(g)))
+}
+
+/// The cotangent on `A` of a plan of that form.
+fn cotangent_a(base: &Base, plan: &Plan) -> Option<(Option<f64>, DMatrix<f64>)> {
     match plan {
         Plan::Pole {
             quantity, weights, ..
@@ -217,14 +303,4 @@ fn same(a: Option<f64>, b: Option<f64>) -> bool {
         (Some(x), Some(y)) => x.to_bits() == y.to_bits(),
         _ => false,
     }
-}
-
-fn distinct_speeds(jobs: &[Job]) -> Vec<Option<f64>> {
-    let mut out: Vec<Option<f64>> = Vec::new();
-    for j in jobs {
-        if !out.iter().any(|s| same(*s, j.speed)) {
-            out.push(j.speed);
-        }
-    }
-    out
 }

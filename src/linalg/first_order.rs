@@ -21,7 +21,7 @@
 
 use super::Eigen;
 use crate::Scalar;
-use nalgebra::{Complex, Const, DMatrix, SVector, U1};
+use nalgebra::{Complex, Const, DMatrix, DVector, SVector, U1};
 use num_dual::{Derivative, Dual64, DualSVec64, HyperDual64};
 
 /// Weights `P_kl = left_k right_l / (left . right)` of one simple root,
@@ -178,6 +178,98 @@ impl<const N: usize> LiftFirstOrder for DualSVec64<N> {
 /// of a simple eigenvalue for one direction `dA` (see the module docs).
 pub fn eig_derivative(e: &Eigen, j: usize, da: &DMatrix<f64>) -> Complex<f64> {
     FirstOrder::eigenvalue(e, j).derivative(da)
+}
+
+/// The bilinear form `R = c P b` of the spectral projector
+/// `P = v w / (w v)` of a simple eigenvalue (paper Eq. 46: the impulse
+/// residue `R_kij = (c_k v_i)(w_i b_j)` with `w_i v_i = 1`), and its
+/// complex cotangents: `dR = sum_kl H_A[k,l] dA_kl + sum_l H_c[l] dc_l +
+/// sum_l H_b[l] db_l`.
+///
+/// Derivation (first-order eigenvector perturbation, not only the
+/// eigenvalue's rank-one weights): with `Z` the group inverse of
+/// `lambda I - A` (`Z v = 0`, `w Z = 0`, `Z (lambda I - A) = I - P`),
+/// differentiating `A v = lambda v` and `w A = lambda w` under the
+/// normalization `w dv = 0`, `dw v = 0` (so `d(w v) = 0`) gives
+/// `dv = Z dA v`, `dw = w dA Z`, hence `dP = Z dA P + P dA Z` and
+///
+/// ```text
+/// dR = (w b)(c Z) dA v + (c v) w dA (Z b) + dc v (w b) + (c v) w db
+/// H_A = (w b) (c Z)^T v^T + (c v) w^T (Z b)^T
+/// ```
+///
+/// `y = Z b` and `x = c Z` come from the bordered matrix
+/// `M = [[lambda I - A, v], [w, 0]]` (nonsingular exactly when `lambda` is
+/// simple): `M [y; t] = [b; 0]` and `[x, s] M = [c, 0]`. Cost: one complex
+/// `(n+1)^2` LU (the transposed solve reuses it), then `O(n^2)`.
+/// `None` if `M` is singular to working precision.
+pub fn projector_form_cotangent(
+    a: &DMatrix<f64>,
+    e: &Eigen,
+    i: usize,
+    c: &[f64],
+    b: &[f64],
+) -> Option<ProjectorForm> {
+    let n = e.len();
+    if a.shape() != (n, n) || c.len() != n || b.len() != n || i >= n {
+        return None;
+    }
+    let lambda = e.values[i];
+    let v: Vec<Complex<f64>> = (0..n).map(|k| e.right[(k, i)]).collect();
+    let w0: Vec<Complex<f64>> = (0..n).map(|k| e.left[(i, k)]).collect();
+    let wv: Complex<f64> = w0.iter().zip(&v).map(|(l, r)| l * r).sum();
+    if wv.norm() == 0.0 {
+        return None;
+    }
+    let w: Vec<Complex<f64>> = w0.iter().map(|x| x / wv).collect();
+    let mut m = DMatrix::<Complex<f64>>::zeros(n + 1, n + 1);
+    for l in 0..n {
+        for k in 0..n {
+            m[(k, l)] = Complex::new(-a[(k, l)], 0.0);
+        }
+        m[(l, l)] += lambda;
+        m[(l, n)] = v[l];
+        m[(n, l)] = w[l];
+    }
+    let lu = m.lu();
+    let mut rhs = DVector::<Complex<f64>>::zeros(n + 1);
+    for l in 0..n {
+        rhs[l] = Complex::new(b[l], 0.0);
+    }
+    let y = lu.solve(&rhs)?;
+    // M^T = U^T L^T P (P M = L U): U^T z = c, L^T q = z, x = P^-1 q
+    let mut rhs = DVector::<Complex<f64>>::zeros(n + 1);
+    for l in 0..n {
+        rhs[l] = Complex::new(c[l], 0.0);
+    }
+    let z = lu.u().tr_solve_upper_triangular(&rhs)?;
+    let mut x = lu.l().tr_solve_lower_triangular(&z)?;
+    lu.p().inv_permute_rows(&mut x);
+    let cv: Complex<f64> = (0..n).map(|l| v[l] * c[l]).sum();
+    let wb: Complex<f64> = (0..n).map(|l| w[l] * b[l]).sum();
+    if !(0..n).all(|l| x[l].is_finite() && y[l].is_finite()) {
+        return None;
+    }
+    let h_a = DMatrix::from_fn(n, n, |k, l| wb * x[k] * v[l] + cv * w[k] * y[l]);
+    Some(ProjectorForm {
+        value: cv * wb,
+        h_a,
+        h_c: v.iter().map(|x| x * wb).collect(),
+        h_b: w.iter().map(|x| x * cv).collect(),
+    })
+}
+
+/// [`projector_form_cotangent`]'s result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProjectorForm {
+    /// `R = (c v)(w b) / (w v)`.
+    pub value: Complex<f64>,
+    /// `dR / dA_kl`.
+    pub h_a: DMatrix<Complex<f64>>,
+    /// `dR / dc_l`.
+    pub h_c: Vec<Complex<f64>>,
+    /// `dR / db_l`.
+    pub h_b: Vec<Complex<f64>>,
 }
 
 #[cfg(test)]

@@ -25,7 +25,9 @@ pub mod zpk;
 
 pub use eigen::{eigen, Eigen, EigenWorkspace, LinalgError, FAER_CROSSOVER};
 pub use expm::{expm, zoh};
-pub use first_order::{eig_derivative, FirstOrder, LiftFirstOrder};
+pub use first_order::{
+    eig_derivative, projector_form_cotangent, FirstOrder, LiftFirstOrder, ProjectorForm,
+};
 pub use lift::{
     lift_all, lift_all_with, lift_each, lift_each_with, lift_pair, lift_pair_with,
     pair_conditioning, LiftOptions, LiftedPair, PairConditioning,

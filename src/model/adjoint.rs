@@ -187,6 +187,13 @@ pub fn contract<T: Scalar>(g: &DMatrix<f64>, a: &DMatrix<T>) -> T {
 /// size otherwise. Each line is the derivative of one assignment of
 /// `rigid_a` / `elastic_a` (assemble.rs; paper Eqs. 5-17, Table 2).
 pub fn local_cotangent(veh: &Vehicle<f64>, g: &DMatrix<f64>) -> Result<Vehicle<f64>, ModelError> {
+    let bars = local_bars(veh, g)?;
+    Ok(veh.map_fields(&mut |path, _| bars.get(path).unwrap_or(0.0)))
+}
+
+/// [`local_cotangent`] without building a vehicle: the cotangents by
+/// [`ParamPath`] ([`LocalBars::get`]), what the evaluation path reads.
+pub fn local_bars(veh: &Vehicle<f64>, g: &DMatrix<f64>) -> Result<LocalBars, ModelError> {
     let n = veh.n_modes();
     let layout = StateLayout::new(n);
     let elastic = g.shape() == (layout.len(), layout.len());
@@ -237,7 +244,11 @@ pub fn local_cotangent(veh: &Vehicle<f64>, g: &DMatrix<f64>) -> Result<Vehicle<f
         bar.frequency_hz = w_bar * (2.0 * PI);
         bar.generalized_mass = xi_bar * (-xi / mode.generalized_mass);
     }
-    Ok(write_back(veh, &rig, &modes))
+    Ok(LocalBars {
+        rig,
+        modes,
+        io: None,
+    })
 }
 
 /// Cotangents of the rigid coefficients.
@@ -253,10 +264,10 @@ struct RigidBar {
 
 /// Cotangents of one mode's coefficients.
 #[derive(Clone)]
-struct ModeBar {
+pub(super) struct ModeBar {
     frequency_hz: f64,
     damping: f64,
-    generalized_mass: f64,
+    pub(super) generalized_mass: f64,
     cl_eta: f64,
     cl_etadot: f64,
     cm_eta: f64,
@@ -285,39 +296,58 @@ impl ModeBar {
     }
 }
 
-/// The cotangents as a vehicle (the registry walk puts them in parameter
-/// order, [`registry_vector`]).
-fn write_back(veh: &Vehicle<f64>, rig: &RigidBar, modes: &[ModeBar]) -> Vehicle<f64> {
-    veh.map_fields(&mut |path, _| match path {
-        ParamPath::Field(f) => match f {
-            "rigid.CL_alpha" => rig.cl_alpha,
-            "rigid.CL_q" => rig.cl_q,
-            "rigid.CM_alpha" => rig.cm_alpha,
-            "rigid.CM_q" => rig.cm_q,
-            "rigid.CD_0" => rig.cd_0,
-            "rigid.CD_alpha" => rig.cd_alpha,
-            "rigid.CD_q" => rig.cd_q,
-            _ => 0.0,
-        },
-        ParamPath::Mode(i, f) => modes.get(i).map_or(0.0, |b| match f {
-            "frequency_hz" => b.frequency_hz,
-            "damping" => b.damping,
-            "generalized_mass" => b.generalized_mass,
-            "CL_eta" => b.cl_eta,
-            "CL_etadot" => b.cl_etadot,
-            "CM_eta" => b.cm_eta,
-            "CM_etadot" => b.cm_etadot,
-            "CQ_alpha" => b.cq_alpha,
-            "CQ_q" => b.cq_q,
-            _ => 0.0,
-        }),
-        ParamPath::ModeEntry(i, f, j) => modes.get(i).map_or(0.0, |b| match f {
-            "CQ_eta" => b.cq_eta.get(j).copied().unwrap_or(0.0),
-            "CQ_etadot" => b.cq_etadot.get(j).copied().unwrap_or(0.0),
-            _ => 0.0,
-        }),
-        _ => 0.0,
-    })
+/// The cotangents of the local coefficients of one vehicle (rigid, modal,
+/// and with [`super::adjoint_io::add_io_bars`] the `B` / `C` ones).
+pub struct LocalBars {
+    rig: RigidBar,
+    pub(super) modes: Vec<ModeBar>,
+    /// Cotangents of the coefficients that enter `B` and `C` only.
+    pub(super) io: Option<super::adjoint_io::IoBars>,
+}
+
+impl LocalBars {
+    /// The cotangent of the parameter at `path`; `None` for a parameter
+    /// that is not local (its derivative comes from elsewhere).
+    pub fn get(&self, path: ParamPath) -> Option<f64> {
+        if let Some(x) = self.io.as_ref().and_then(|io| io.get(path)) {
+            return Some(x);
+        }
+        let rig = &self.rig;
+        let mode = |i: usize| self.modes.get(i);
+        Some(match path {
+            ParamPath::Field(f) => match f {
+                "rigid.CL_alpha" => rig.cl_alpha,
+                "rigid.CL_q" => rig.cl_q,
+                "rigid.CM_alpha" => rig.cm_alpha,
+                "rigid.CM_q" => rig.cm_q,
+                "rigid.CD_0" => rig.cd_0,
+                "rigid.CD_alpha" => rig.cd_alpha,
+                "rigid.CD_q" => rig.cd_q,
+                _ => return None,
+            },
+            // a rigid-model cotangent has no mode entries: 0
+            ParamPath::Mode(i, f) if is_local(path) => mode(i).map_or(0.0, |b| match f {
+                "frequency_hz" => b.frequency_hz,
+                "damping" => b.damping,
+                "generalized_mass" => b.generalized_mass,
+                "CL_eta" => b.cl_eta,
+                "CL_etadot" => b.cl_etadot,
+                "CM_eta" => b.cm_eta,
+                "CM_etadot" => b.cm_etadot,
+                "CQ_alpha" => b.cq_alpha,
+                _ => b.cq_q,
+            }),
+            ParamPath::ModeEntry(i, f, j) if is_local(path) => mode(i).map_or(0.0, |b| {
+                let v = if f == "CQ_eta" {
+                    &b.cq_eta
+                } else {
+                    &b.cq_etadot
+                };
+                v.get(j).copied().unwrap_or(0.0)
+            }),
+            _ => return None,
+        })
+    }
 }
 
 /// A vehicle of per-field numbers (e.g. [`local_cotangent`]'s) as a vector

@@ -10,6 +10,7 @@
 //! elastic model each elastic contribution `q_cb_elastic_i` (Figure 15).
 
 pub mod adjoint;
+pub mod adjoint_io;
 pub mod assemble;
 pub mod derivatives;
 pub mod feedback;
