@@ -73,6 +73,44 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    // The same Jacobian by forward dual blocks only (the reference path,
+    // `Derivatives::ForwardJacobian`) and by the reverse pass only
+    // (`Derivatives::Jacobian` picks one of the two by size: README).
+    let design = flexdyn::evaluate::Design::all_parameters(v.clone());
+    let outs: Vec<flexdyn::evaluate::Output> =
+        outputs.iter().map(|o| o.parse().expect("output")).collect();
+    let req = flexdyn::evaluate::Request::new(ModelKind::Elastic, outs);
+    for (label, r) in [
+        ("forward dual blocks", req.clone().forward_jacobian()),
+        ("reverse pass", req.clone().reverse_jacobian()),
+    ] {
+        c.bench_function(
+            &format!("maewing2 elastic: exact Jacobian, 10 pole outputs x 89 params, {label}"),
+            |b| b.iter(|| flexdyn::evaluate::evaluate(black_box(&design), &r).expect("jacobian")),
+        );
+    }
+    // The crossover (README, "Sensitivity"): the first 16 and 32 registry
+    // parameters that reach A (one and two forward blocks), both paths.
+    let reach: Vec<String> = design
+        .variables()
+        .iter()
+        .filter(|var| var.enters_state_matrix)
+        .map(|var| var.name.clone())
+        .collect();
+    for np in [16, 32] {
+        let d = flexdyn::evaluate::Design::with_variables(v.clone(), &reach[..np]).expect("design");
+        for (label, r) in [
+            ("forward dual blocks", req.clone().forward_jacobian()),
+            ("reverse pass", req.clone().reverse_jacobian()),
+        ] {
+            c.bench_function(
+                &format!(
+                    "maewing2 elastic: exact Jacobian, 10 pole outputs x {np} params, {label}"
+                ),
+                |b| b.iter(|| flexdyn::evaluate::evaluate(black_box(&d), &r).expect("jacobian")),
+            );
+        }
+    }
     // The same Jacobian by central finite differences: two f64 analyses per
     // parameter (what the exact Jacobian replaces).
     let pole_values = |veh: &flexdyn::Vehicle<f64>| -> Vec<f64> {

@@ -80,7 +80,7 @@ fn check(v: &Vehicle<f64>, what: &str) {
         let (outs, conds): (Vec<Output>, Vec<f64>) = residue_outputs(v, kind).into_iter().unzip();
         let d = Design::all_parameters(v.clone());
         let req = Request::new(kind, outs.clone());
-        let rev = evaluate(&d, &req.clone().jacobian()).expect("evaluates");
+        let rev = evaluate(&d, &req.clone().reverse_jacobian()).expect("evaluates");
         let fwd = evaluate(&d, &req.forward_jacobian()).expect("evaluates");
         let what = format!("{what} {}", kind.name());
         let compared = assert_same(&rev, &fwd, &conds, &what);
@@ -152,7 +152,7 @@ fn residue_gradients_match_central_differences() {
                 .filter(|o| n == 3 || !o.to_string().contains("phugoid"))
                 .collect();
             let d = Design::all_parameters(v.clone());
-            let e = evaluate(&d, &Request::new(kind, outs.clone()).jacobian()).unwrap();
+            let e = evaluate(&d, &Request::new(kind, outs.clone()).reverse_jacobian()).unwrap();
             let mut checked = 0;
             for (i, out) in outs.iter().enumerate() {
                 let Ok(r) = e.result(i) else { continue };
@@ -181,5 +181,41 @@ fn residue_gradients_match_central_differences() {
             }
             assert!(checked >= 3 * params.len(), "{checked}");
         }
+    }
+}
+
+/// `Derivatives::Jacobian` takes the forward blocks up to
+/// `CROSSOVER_BLOCKS` blocks of 16 seeded variables and the reverse pass
+/// above (the two give different rounding, so bitwise equality tells which
+/// ran).
+#[test]
+fn the_jacobian_picks_the_path_by_the_number_of_blocks() {
+    use flexdyn::evaluate::CROSSOVER_BLOCKS;
+    let v = random_aircraft(3, 1).unwrap();
+    let outs = Output::parse_list("short_period.wn, residue(q_cb,delta_1,short_period)").unwrap();
+    let all = Design::all_parameters(v.clone());
+    let names: Vec<String> = all.variables().iter().map(|x| x.name.clone()).collect();
+    let limit = CROSSOVER_BLOCKS * 16;
+    assert!(names.len() > limit + 1);
+    for (np, reverse) in [(limit, false), (limit + 1, true)] {
+        let d = Design::with_variables(v.clone(), &names[..np]).unwrap();
+        let req = Request::new(ModelKind::Elastic, outs.clone());
+        let auto = evaluate(&d, &req.clone().jacobian())
+            .unwrap()
+            .jacobian()
+            .unwrap();
+        let rev = evaluate(&d, &req.clone().reverse_jacobian())
+            .unwrap()
+            .jacobian()
+            .unwrap();
+        let fwd = evaluate(&d, &req.forward_jacobian())
+            .unwrap()
+            .jacobian()
+            .unwrap();
+        assert_ne!(
+            rev, fwd,
+            "{np}: the paths round alike, the test cannot tell"
+        );
+        assert_eq!(auto, if reverse { rev } else { fwd }, "{np} variables");
     }
 }

@@ -26,7 +26,9 @@ use super::plan::{Base, Plan};
 use super::{Design, OutputValue};
 use crate::analysis::flutter::point_cotangents;
 use crate::analysis::AnalysisError;
-use crate::model::adjoint::{applies, contract, is_local, local_bars, open_cotangent, open_kind};
+use crate::model::adjoint::{
+    applies, contract, is_local, local_bars, open_cotangent, open_kind, LocalBars, Slot,
+};
 use crate::model::adjoint_io::{
     contract_model, is_local_io, local_bars_io, open_cotangent_io, Cotangent,
 };
@@ -136,7 +138,12 @@ pub(crate) fn fill(
             a_open,
         });
     }
-    // Reverse pass: the local coefficients of every job.
+    // Reverse pass: the local coefficients of every job (their slots
+    // resolved once).
+    let slots: Vec<Option<Slot>> = vars
+        .iter()
+        .map(|var| LocalBars::slot(paths[var.registry_index].0))
+        .collect();
     let mut grads: Vec<Option<Vec<f64>>> = Vec::with_capacity(jobs.len());
     for job in jobs.iter_mut() {
         let Some(s) = at.iter().find(|s| same(s.speed, job.speed)) else {
@@ -162,8 +169,9 @@ pub(crate) fn fill(
             (Cot::Full(_), None) => None,
         };
         grads.push(bars.map(|bars| {
-            vars.iter()
-                .map(|var| bars.get(paths[var.registry_index].0).unwrap_or(0.0))
+            slots
+                .iter()
+                .map(|s| s.map_or(0.0, |s| bars.at(s)))
                 .collect()
         }));
     }

@@ -65,6 +65,10 @@ pub enum Derivatives {
     /// The Jacobian by forward dual blocks only, without the reverse pass
     /// of [`adjoint`] (the reference it is tested and benchmarked against).
     ForwardJacobian,
+    /// The Jacobian by the reverse pass of [`adjoint`] wherever it applies,
+    /// whatever the size (`Jacobian` takes the forward blocks instead when
+    /// they are cheaper: [`prefer_reverse`]).
+    ReverseJacobian,
 }
 
 /// What to evaluate: a model, outputs, an optional speed range for sweep
@@ -104,6 +108,12 @@ impl Request {
     /// ([`Derivatives::ForwardJacobian`]).
     pub fn forward_jacobian(mut self) -> Self {
         self.derivatives = Derivatives::ForwardJacobian;
+        self
+    }
+    /// With the Jacobian by the reverse pass wherever it applies
+    /// ([`Derivatives::ReverseJacobian`]).
+    pub fn reverse_jacobian(mut self) -> Self {
+        self.derivatives = Derivatives::ReverseJacobian;
         self
     }
     /// With the Jacobian and Hessians.
@@ -243,7 +253,11 @@ pub(crate) fn evaluate_plans(
 
     if want && nv > 0 {
         let a_only = plan::a_only(outputs);
-        let reverse = derivatives != Derivatives::ForwardJacobian;
+        let reverse = match derivatives {
+            Derivatives::ForwardJacobian => false,
+            Derivatives::ReverseJacobian => true,
+            _ => prefer_reverse(design, a_only),
+        };
         jacobian(design, base, plans, &names, a_only, reverse, &mut results);
     }
     if derivatives == Derivatives::Hessian && nv > 0 {
@@ -400,3 +414,27 @@ pub fn output_names(v: &Vehicle<f64>, kind: ModelKind) -> Result<Vec<String>, An
     }
     Ok(out)
 }
+
+/// Whether [`Derivatives::Jacobian`] takes the reverse pass: when the
+/// forward path would need more than [`CROSSOVER_BLOCKS`] blocks of
+/// [`BLOCK`] variables. The reverse pass costs about the same whatever the
+/// number of variables (one cotangent and one `O(n^2)` local sweep per
+/// output, one forward block for the few non-local parameters); each
+/// forward block costs one dual assembly plus one `O(n^2)` contraction per
+/// output, so both grow with outputs x states alike and the crossover is a
+/// number of blocks. Measured (`cargo bench --bench model -- "exact
+/// Jacobian"`, mAEWing2 elastic, 10 states, 10 pole outputs): 16
+/// parameters 51-56 us forward against 58-62 us reverse, 32 parameters
+/// 58-72 against 60-77 us, 89 parameters 77-87 against 55-67 us.
+fn prefer_reverse(design: &Design, a_only: bool) -> bool {
+    let seeded = design
+        .variables()
+        .iter()
+        .filter(|var| !a_only || var.enters_state_matrix)
+        .count();
+    seeded > CROSSOVER_BLOCKS * BLOCK
+}
+
+/// Forward blocks up to which [`Derivatives::Jacobian`] keeps the forward
+/// path ([`prefer_reverse`]).
+pub const CROSSOVER_BLOCKS: usize = 2;

@@ -305,48 +305,109 @@ pub struct LocalBars {
     pub(super) io: Option<super::adjoint_io::IoBars>,
 }
 
+/// Where a local coefficient's cotangent sits in a [`LocalBars`]: resolve
+/// the registry paths once ([`LocalBars::slot`]), read many cotangents by
+/// index ([`LocalBars::at`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    /// `rigid.CL_alpha, CL_q, CM_alpha, CM_q, CD_0, CD_alpha, CD_q`.
+    Rigid(usize),
+    /// `modes[i].frequency_hz, damping, generalized_mass, CL_eta,
+    /// CL_etadot, CM_eta, CM_etadot, CQ_alpha, CQ_q`.
+    Mode(usize, usize),
+    /// `modes[i].CQ_eta[j]` (`false`) or `CQ_etadot[j]` (`true`).
+    Entry(usize, bool, usize),
+    /// `controls[j].CL, CD, CM` (`B` only).
+    Control(usize, usize),
+    /// `modes[i].CQ_delta[j]` (`B` only).
+    CqDelta(usize, usize),
+    /// `modes[i].pitch_slope` (`C` only).
+    Slope(usize),
+}
+
+const RIGID: [&str; 7] = [
+    "rigid.CL_alpha",
+    "rigid.CL_q",
+    "rigid.CM_alpha",
+    "rigid.CM_q",
+    "rigid.CD_0",
+    "rigid.CD_alpha",
+    "rigid.CD_q",
+];
+const MODE: [&str; 9] = [
+    "frequency_hz",
+    "damping",
+    "generalized_mass",
+    "CL_eta",
+    "CL_etadot",
+    "CM_eta",
+    "CM_etadot",
+    "CQ_alpha",
+    "CQ_q",
+];
+
 impl LocalBars {
+    /// The slot of a local coefficient (of `A`, or of `B` / `C`:
+    /// [`super::adjoint_io::is_io_local`]); `None` for any other parameter.
+    pub fn slot(path: ParamPath) -> Option<Slot> {
+        Some(match path {
+            ParamPath::Field(f) => Slot::Rigid(RIGID.iter().position(|r| *r == f)?),
+            ParamPath::Mode(i, "pitch_slope") => Slot::Slope(i),
+            ParamPath::Mode(i, f) => Slot::Mode(i, MODE.iter().position(|m| *m == f)?),
+            ParamPath::ModeEntry(i, "CQ_eta", j) => Slot::Entry(i, false, j),
+            ParamPath::ModeEntry(i, "CQ_etadot", j) => Slot::Entry(i, true, j),
+            ParamPath::ModeEntry(i, "CQ_delta", j) => Slot::CqDelta(i, j),
+            ParamPath::Control(j, f) => {
+                Slot::Control(j, ["CL", "CD", "CM"].iter().position(|c| *c == f)?)
+            }
+            _ => return None,
+        })
+    }
+
+    /// The cotangent in `slot` (0 for a slot this pass did not reach: a
+    /// rigid-model cotangent has no mode entries, an `A`-only one no `B` /
+    /// `C` entries).
+    pub fn at(&self, slot: Slot) -> f64 {
+        let rig = &self.rig;
+        let mode = |i: usize| self.modes.get(i);
+        match slot {
+            Slot::Rigid(k) => [
+                rig.cl_alpha,
+                rig.cl_q,
+                rig.cm_alpha,
+                rig.cm_q,
+                rig.cd_0,
+                rig.cd_alpha,
+                rig.cd_q,
+            ]
+            .get(k)
+            .copied()
+            .unwrap_or(0.0),
+            Slot::Mode(i, k) => mode(i).map_or(0.0, |b| match k {
+                0 => b.frequency_hz,
+                1 => b.damping,
+                2 => b.generalized_mass,
+                3 => b.cl_eta,
+                4 => b.cl_etadot,
+                5 => b.cm_eta,
+                6 => b.cm_etadot,
+                7 => b.cq_alpha,
+                _ => b.cq_q,
+            }),
+            Slot::Entry(i, dot, j) => mode(i).map_or(0.0, |b| {
+                let v = if dot { &b.cq_etadot } else { &b.cq_eta };
+                v.get(j).copied().unwrap_or(0.0)
+            }),
+            Slot::Control(..) | Slot::CqDelta(..) | Slot::Slope(..) => {
+                self.io.as_ref().map_or(0.0, |io| io.at(slot))
+            }
+        }
+    }
+
     /// The cotangent of the parameter at `path`; `None` for a parameter
     /// that is not local (its derivative comes from elsewhere).
     pub fn get(&self, path: ParamPath) -> Option<f64> {
-        if let Some(x) = self.io.as_ref().and_then(|io| io.get(path)) {
-            return Some(x);
-        }
-        let rig = &self.rig;
-        let mode = |i: usize| self.modes.get(i);
-        Some(match path {
-            ParamPath::Field(f) => match f {
-                "rigid.CL_alpha" => rig.cl_alpha,
-                "rigid.CL_q" => rig.cl_q,
-                "rigid.CM_alpha" => rig.cm_alpha,
-                "rigid.CM_q" => rig.cm_q,
-                "rigid.CD_0" => rig.cd_0,
-                "rigid.CD_alpha" => rig.cd_alpha,
-                "rigid.CD_q" => rig.cd_q,
-                _ => return None,
-            },
-            // a rigid-model cotangent has no mode entries: 0
-            ParamPath::Mode(i, f) if is_local(path) => mode(i).map_or(0.0, |b| match f {
-                "frequency_hz" => b.frequency_hz,
-                "damping" => b.damping,
-                "generalized_mass" => b.generalized_mass,
-                "CL_eta" => b.cl_eta,
-                "CL_etadot" => b.cl_etadot,
-                "CM_eta" => b.cm_eta,
-                "CM_etadot" => b.cm_etadot,
-                "CQ_alpha" => b.cq_alpha,
-                _ => b.cq_q,
-            }),
-            ParamPath::ModeEntry(i, f, j) if is_local(path) => mode(i).map_or(0.0, |b| {
-                let v = if f == "CQ_eta" {
-                    &b.cq_eta
-                } else {
-                    &b.cq_etadot
-                };
-                v.get(j).copied().unwrap_or(0.0)
-            }),
-            _ => return None,
-        })
+        Self::slot(path).map(|s| self.at(s))
     }
 }
 

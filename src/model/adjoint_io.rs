@@ -27,7 +27,7 @@
 //! drops get 0). Checked against dual assembly and central differences in
 //! `tests/residue_adjoint.rs`.
 
-use super::adjoint::{is_local, LocalBars};
+use super::adjoint::{is_local, LocalBars, Slot};
 use super::{ModelError, ModelKind, StateLayout, StateSpace};
 use crate::vehicle::{ParamPath, Vehicle};
 use crate::Scalar;
@@ -66,26 +66,18 @@ pub(super) struct IoBars {
 }
 
 impl IoBars {
-    pub(super) fn get(&self, path: ParamPath) -> Option<f64> {
-        Some(match path {
-            ParamPath::Control(j, f) => {
-                let k = match f {
-                    "CL" => 0,
-                    "CD" => 1,
-                    "CM" => 2,
-                    _ => return None,
-                };
-                self.controls.get(j).map_or(0.0, |c| c[k])
-            }
-            ParamPath::ModeEntry(i, "CQ_delta", j) => self
+    pub(super) fn at(&self, slot: Slot) -> f64 {
+        match slot {
+            Slot::Control(j, k) => self.controls.get(j).map_or(0.0, |c| c[k.min(2)]),
+            Slot::CqDelta(i, j) => self
                 .cq_delta
                 .get(i)
                 .and_then(|r| r.get(j))
                 .copied()
                 .unwrap_or(0.0),
-            ParamPath::Mode(i, "pitch_slope") => self.pitch_slope.get(i).copied().unwrap_or(0.0),
-            _ => return None,
-        })
+            Slot::Slope(i) => self.pitch_slope.get(i).copied().unwrap_or(0.0),
+            _ => 0.0,
+        }
     }
 }
 
