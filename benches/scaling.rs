@@ -18,6 +18,9 @@
 //!   model w.r.t. all parameters (reverse pass), and up to 25 modes
 //!   `forward/N` by forward dual blocks only (at 100 modes that took about
 //!   a minute per call, issue 12).
+//! - `residue_jacobian`: two residue magnitudes of the elastic model w.r.t.
+//!   all parameters at 25 and 100 modes (reverse pass), `forward/25` by
+//!   forward dual blocks, `value_only/N` the values alone.
 //!
 //! `cargo bench --bench scaling -- --warm-up-time 1 --measurement-time 4`
 //! (one workload: append e.g. `analysis/`). The README chart is drawn from
@@ -139,6 +142,38 @@ fn benches(c: &mut Criterion) {
         .forward_jacobian();
         g.bench_with_input(BenchmarkId::new("forward", n), &d, |b, d| {
             b.iter(|| evaluate(black_box(d), &req).expect("jacobian"))
+        });
+    }
+    g.finish();
+
+    // residue magnitudes (paper Eq. 46) of the elastic model w.r.t. all
+    // parameters: reverse pass (projector_form_cotangent), and at 25 modes
+    // the forward dual blocks (eigenpairs lifted per block)
+    let mut g = c.benchmark_group("residue_jacobian");
+    g.sample_size(10);
+    let out = Output::parse_list(
+        "residue(q_cb,delta_1,short_period), residue(alpha,delta_4,aeroelastic_1)",
+    )
+    .expect("outputs");
+    for (n, v) in aircraft.iter().filter(|(n, _)| *n >= 25) {
+        let d = Design::all_parameters(v.clone());
+        let req = Request::new(ModelKind::Elastic, out.clone()).jacobian();
+        g.bench_with_input(BenchmarkId::from_parameter(n), &d, |b, d| {
+            b.iter(|| evaluate(black_box(d), &req).expect("jacobian"))
+        });
+    }
+    for (n, v) in aircraft.iter().filter(|(n, _)| *n == 25) {
+        let d = Design::all_parameters(v.clone());
+        let req = Request::new(ModelKind::Elastic, out.clone()).forward_jacobian();
+        g.bench_with_input(BenchmarkId::new("forward", n), &d, |b, d| {
+            b.iter(|| evaluate(black_box(d), &req).expect("jacobian"))
+        });
+    }
+    for (n, v) in aircraft.iter().filter(|(n, _)| *n >= 25) {
+        let d = Design::all_parameters(v.clone());
+        let req = Request::new(ModelKind::Elastic, out.clone());
+        g.bench_with_input(BenchmarkId::new("value_only", n), &d, |b, d| {
+            b.iter(|| evaluate(black_box(d), &req).expect("values"))
         });
     }
     g.finish();
