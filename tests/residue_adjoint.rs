@@ -219,3 +219,61 @@ fn the_jacobian_picks_the_path_by_the_number_of_blocks() {
         assert_eq!(auto, if reverse { rev } else { fwd }, "{np} variables");
     }
 }
+
+/// The KS damping aggregate (`src/evaluate/adjoint_ks.rs`: one cotangent
+/// per grid speed, softmax-weighted damping-ratio cotangents) by the
+/// reverse pass against the forward dual path (1e-10 of the largest entry:
+/// both are the same first-order formula, summed over 21 speeds in another
+/// order) and central differences (step 1e-4 relative; KS with rho = 50 is
+/// smooth, truncation ~1e-8 relative; tolerance 1e-6 of the largest entry),
+/// at 3 and 10 modes, elastic and SEA.
+#[test]
+fn ks_gradients_match_the_forward_path_and_central_differences() {
+    let ks = "ks_damping(zeta_min=0.02,rho=50,points=21)";
+    for n in [3, 10] {
+        let v = random_aircraft(n, 1).unwrap();
+        for kind in [ModelKind::Elastic, ModelKind::Sea] {
+            let req = Request::new(kind, Output::parse_list(ks).unwrap())
+                .with_range("30kt..160kt", &v)
+                .unwrap();
+            let d = Design::all_parameters(v.clone());
+            let rev = evaluate(&d, &req.clone().reverse_jacobian()).unwrap();
+            let fwd = evaluate(&d, &req.clone().forward_jacobian()).unwrap();
+            let (a, b) = (rev.result(0).unwrap(), fwd.result(0).unwrap());
+            assert_eq!(a.value, b.value);
+            let scale = b.gradient.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(scale > 0.0);
+            for (k, (x, y)) in a.gradient.iter().zip(&b.gradient).enumerate() {
+                assert!(
+                    (x - y).abs() <= 1e-10 * scale,
+                    "{n} {} d/d{}: reverse {x:e}, forward {y:e}",
+                    kind.name(),
+                    rev.variables[k]
+                );
+            }
+            for p in [
+                "flight.altitude",
+                "mass.weight",
+                "rigid.CM_q",
+                "modes[0].frequency_hz",
+                "modes[1].CQ_etadot[1]",
+            ] {
+                let k = rev.variables.iter().position(|x| x == p).unwrap();
+                let x0 = rev.variable_values[k];
+                let h = 1e-4 * x0.abs().max(1e-3);
+                let at = |x: f64| {
+                    let mut dd = Design::all_parameters(v.clone());
+                    dd.set(p, x).unwrap();
+                    evaluate(&dd, &req.clone()).unwrap().value(0).unwrap()
+                };
+                let fd = (at(x0 + h) - at(x0 - h)) / (2.0 * h);
+                assert!(
+                    (a.gradient[k] - fd).abs() <= 1e-6 * scale.max(fd.abs()),
+                    "{n} {} d/d{p}: reverse {:e}, central difference {fd:e}",
+                    kind.name(),
+                    a.gradient[k]
+                );
+            }
+        }
+    }
+}

@@ -13,13 +13,18 @@
 //! - `A[i,j]`: `G = e_i e_j^T`;
 //! - crossings (`flutter.speed`, `flutter.frequency_hz`, `divergence.speed`):
 //!   the implicit-function-theorem cotangents on `A(V0)`
-//!   ([`crate::analysis::flutter::point_cotangents`]).
+//!   ([`crate::analysis::flutter::point_cotangents`]);
+//! - `ks_damping`: one cotangent on `A(V_k)` per grid speed (softmax
+//!   weights of the damping-ratio cotangents, [`super::adjoint_ks`]);
+//! - residue magnitudes `|R_kij|`: cotangents on `A`, `B` and `C`
+//!   ([`super::adjoint_residue`], [`crate::model::adjoint_io`]).
 //!
-//! Every other output (residues, zeros, DC gains, `B`/`C`/`D` entries, SEA
-//! derivatives, the KS aggregate), and every output of a feedback or
-//! geometry-derived vehicle, keeps the forward dual path of
-//! [`super::evaluate`]; so does any output whose reverse pass fails (the
-//! dual path then reports the error).
+//! Every other output (zeros, DC gains, `B`/`C`/`D` entries, SEA
+//! derivatives), and every output of a feedback or geometry-derived
+//! vehicle, keeps the forward dual path of [`super::evaluate`]; so does any
+//! output whose reverse pass fails (the dual path then reports the error).
+//! [`super::Derivatives::Jacobian`] runs this pass only above a measured
+//! number of forward blocks (`prefer_reverse` in `evaluate/mod.rs`).
 
 use super::output::{CrossingQuantity, MatrixName};
 use super::plan::{Base, Plan};
@@ -87,7 +92,7 @@ pub(crate) fn fill(
         let (Ok(plan), Ok(_)) = (plan, res) else {
             continue;
         };
-        if let Some((speed, g)) = cotangent(base, plan) {
+        for (speed, g) in cotangents(v, base, plan) {
             jobs.push(Job {
                 output: i,
                 speed,
@@ -233,10 +238,24 @@ pub(crate) fn fill(
             }
         }
     }
+    // Sum the jobs of each output (KS: one per grid speed); an output is
+    // covered only if all its jobs succeeded.
+    let mut sums: Vec<Option<Vec<f64>>> = vec![None; plans.len()];
+    let mut failed = vec![false; plans.len()];
     for (job, grad) in jobs.iter().zip(grads) {
-        if let (Some(g), Ok(out)) = (grad, results[job.output].as_mut()) {
+        let Some(g) = grad else {
+            failed[job.output] = true;
+            continue;
+        };
+        match sums[job.output].as_mut() {
+            Some(acc) => acc.iter_mut().zip(&g).for_each(|(a, x)| *a += x),
+            None => sums[job.output] = Some(g),
+        }
+    }
+    for (k, sum) in sums.into_iter().enumerate() {
+        if let (Some(g), false, Ok(out)) = (sum, failed[k], results[k].as_mut()) {
             out.gradient = g;
-            covered[job.output] = true;
+            covered[k] = true;
         }
     }
     covered
@@ -250,6 +269,21 @@ enum Either<T: Scalar> {
 
 /// The cotangent of a plan's value on the model's `A` (and the speed of
 /// that `A`), or `None` if the plan is not of that form.
+/// The cotangents of a plan's value (one per speed of the model they live
+/// on), empty if the plan is not of that form.
+fn cotangents(v: &Vehicle<f64>, base: &Base, plan: &Plan) -> Vec<(Option<f64>, Cot)> {
+    if let Plan::Ks { opts, speeds, .. } = plan {
+        return super::adjoint_ks::ks_cotangents(v, base.kind, speeds, opts)
+            .map(|list| {
+                list.into_iter()
+                    .map(|(s, g)| (Some(s), Cot::A(g)))
+                    .collect()
+            })
+            .unwrap_or_default();
+    }
+    cotangent(base, plan).into_iter().collect()
+}
+
 fn cotangent(base: &Base, plan: &Plan) -> Option<(Option<f64>, Cot)> {
     if let Plan::Residue { k, j, index } = plan {
         return super::adjoint_residue::residue_cotangent(

@@ -148,7 +148,7 @@ pub(crate) fn compute<T: LiftFirstOrder>(
                 CrossingQuantity::FrequencyHz => freq,
             }
         }
-        Plan::Ks { opts, grid } => {
+        Plan::Ks { opts, grid, .. } => {
             if order == Order::Second {
                 return Err(no_second("the KS aggregate"));
             }

@@ -29,6 +29,7 @@
 //! `HyperDual64` with two-pass lifts.
 
 pub mod adjoint;
+mod adjoint_ks;
 mod adjoint_residue;
 pub mod compute;
 pub mod design;

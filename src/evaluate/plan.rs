@@ -57,6 +57,8 @@ pub(crate) enum Plan {
     Ks {
         opts: KsOptions,
         grid: KsGrid,
+        /// The grid speeds (file units), for the reverse pass.
+        speeds: Vec<f64>,
     },
 }
 
@@ -273,12 +275,14 @@ impl Base {
             }
             Output::KsDamping(spec) => {
                 let r = range.ok_or_else(|| missing_range(&name))?;
+                let speeds = r.grid(spec.points);
                 Plan::Ks {
                     opts: KsOptions {
                         rho: spec.rho,
                         zeta_min: spec.zeta_min,
                     },
-                    grid: KsGrid::new(v, self.kind, &r.grid(spec.points))?,
+                    grid: KsGrid::new(v, self.kind, &speeds)?,
+                    speeds,
                 }
             }
         })
