@@ -32,6 +32,10 @@ pub(crate) fn partials(q: PoleQuantity, z0: Complex<f64>) -> (f64, f64) {
     (c[0], c[1])
 }
 
+/// One KS term: the pole's first-order weights, `g_ki` and the partials
+/// of `g_ki` w.r.t. `(Re lambda, Im lambda)`.
+type Term = (FirstOrder, f64, (f64, f64));
+
 /// `(V_k, G_k)` per grid speed for the KS aggregate of `veh`'s model (the
 /// terms chosen as [`crate::analysis::flutter::KsGrid::new`] does: the
 /// oscillatory poles, `Im lambda > 1e-9 max(1, max |lambda|)`); `None` if a
@@ -45,7 +49,7 @@ pub(crate) fn ks_cotangents(
     let mut v = veh.clone();
     v.flight.air = Air::Density(veh.density());
     // per speed: the poles' weights, terms g and partials of g
-    let mut grid: Vec<(f64, Vec<(FirstOrder, f64, (f64, f64))>)> = Vec::new();
+    let mut grid: Vec<(f64, Vec<Term>)> = Vec::new();
     for &speed in speeds {
         let a0 = state_matrix(&v.at_speed(speed), kind).ok()?;
         let e = eigen(&a0).ok()?;
