@@ -10,17 +10,26 @@ use super::NoConvergence;
 /// `three` is false), to rows `k..` of columns `cols` of `h` (from the left).
 #[inline(always)]
 fn reflect_rows(h: &mut [f64], n: usize, k: usize, cols: std::ops::Range<usize>, r: Refl) {
-    for j in cols {
-        let c = &mut h[j * n + k..];
-        if r.three {
-            let s = c[0] + r.v1 * c[1] + r.v2 * c[2];
-            c[0] -= s * r.t;
-            c[1] -= s * r.t1;
-            c[2] -= s * r.t2;
-        } else {
-            let s = c[0] + r.v1 * c[1];
-            c[0] -= s * r.t;
-            c[1] -= s * r.t1;
+    // (one bounds check per column: the rows as a fixed-size pattern)
+    let span = &mut h[cols.start * n..cols.end * n];
+    if r.three {
+        for cj in span.chunks_exact_mut(n) {
+            let [c0, c1, c2] = &mut cj[k..k + 3] else {
+                continue;
+            };
+            let s = *c0 + r.v1 * *c1 + r.v2 * *c2;
+            *c0 -= s * r.t;
+            *c1 -= s * r.t1;
+            *c2 -= s * r.t2;
+        }
+    } else {
+        for cj in span.chunks_exact_mut(n) {
+            let [c0, c1] = &mut cj[k..k + 2] else {
+                continue;
+            };
+            let s = *c0 + r.v1 * *c1;
+            *c0 -= s * r.t;
+            *c1 -= s * r.t1;
         }
     }
 }
