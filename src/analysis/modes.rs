@@ -232,15 +232,18 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             *x = g.members().iter().map(|&k| p[k]).sum::<f64>() / total;
         }
     }
-    let part: Vec<&[f64]> = part_flat.chunks_exact(ng).collect();
-    // Greedy assignment with capacity 2 per group.
-    let mut cands: Vec<(f64, usize, usize)> = Vec::new();
-    for (r, ps) in part.iter().enumerate() {
-        for (g, &p) in ps.iter().enumerate() {
+    let part = |r: usize| &part_flat[r * ng..(r + 1) * ng];
+    // Greedy assignment with capacity 2 per group: candidates by
+    // participation, largest first, ties in (pole, group) order (the order
+    // they are generated in: the unstable sort with that tie-break is the
+    // stable sort, without its scratch buffer).
+    let mut cands: Vec<(f64, usize, usize)> = Vec::with_capacity(reps.len() * ng);
+    for r in 0..reps.len() {
+        for (g, &p) in part(r).iter().enumerate() {
             cands.push((p, r, g));
         }
     }
-    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+    cands.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
     let mut room: Vec<usize> = groups.iter().map(|g| g.len).collect();
     let mut assigned: Vec<Option<usize>> = vec![None; reps.len()];
     for &(_, r, g) in &cands {
@@ -253,7 +256,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
     // Anything left (capacity fragmented): the group it participates in most.
     for (r, a) in assigned.iter_mut().enumerate() {
         if a.is_none() {
-            let best = part[r]
+            let best = part(r)
                 .iter()
                 .enumerate()
                 .max_by(|x, y| x.1.total_cmp(y.1))
@@ -262,7 +265,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             *a = Some(best);
         }
     }
-    let mut poles: Vec<Pole> = reps
+    let mut poles: Vec<(usize, Pole)> = reps
         .iter()
         .enumerate()
         .map(|(r, &i)| {
@@ -271,14 +274,16 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             let wn = z.norm();
             let mut participation: Vec<Participation> = groups
                 .iter()
-                .zip(part[r])
+                .zip(part(r))
                 .map(|(grp, &p)| Participation {
                     group: grp.name.clone(),
                     value: p,
                 })
                 .collect();
             participation.sort_by(|a, b| b.value.total_cmp(&a.value));
-            Pole {
+            // (the group index: the sort key of the mode name below)
+            let gi = if g < groups.len() { g } else { usize::MAX };
+            let pole = Pole {
                 mode: groups.get(g).map(|x| x.name.clone()).unwrap_or_default(),
                 kind: if is_real(&z) {
                     PoleKind::Real
@@ -294,25 +299,19 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
                 } else {
                     z.im / (2.0 * std::f64::consts::PI)
                 },
-                confidence: part[r][g],
+                confidence: part(r)[g],
                 repeated: repeated.contains(&i),
                 participation,
                 index: i,
-            }
+            };
+            (gi, pole)
         })
         .collect();
     // Name duplicates within a group (two real poles): _a (slower), _b.
-    let order = |m: &str| {
-        groups
-            .iter()
-            .position(|g| g.name == m)
-            .unwrap_or(usize::MAX)
-    };
-    poles.sort_by(|a, b| {
-        order(&a.mode)
-            .cmp(&order(&b.mode))
-            .then(a.wn.total_cmp(&b.wn))
-    });
+    // Sorted by group (the position of the mode's name among the groups:
+    // group names are distinct, so the group index itself), then `wn`.
+    poles.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.wn.total_cmp(&b.1.wn)));
+    let mut poles: Vec<Pole> = poles.into_iter().map(|(_, p)| p).collect();
     let mut k = 0;
     while k < poles.len() {
         let same = poles[k..]
