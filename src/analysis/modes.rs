@@ -181,6 +181,60 @@ fn groups(states: &[String]) -> Vec<Group> {
     g
 }
 
+/// A (pole, group) candidate of the greedy assignment, ordered for a
+/// max-heap: larger participation first (`f64::total_cmp`), then smaller
+/// pole index, then smaller group index.
+struct Cand {
+    p: f64,
+    r: usize,
+    g: usize,
+}
+
+impl Ord for Cand {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.p
+            .total_cmp(&o.p)
+            .then((o.r, o.g).cmp(&(self.r, self.g)))
+    }
+}
+impl PartialOrd for Cand {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl PartialEq for Cand {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o).is_eq()
+    }
+}
+impl Eq for Cand {}
+
+/// The greedy assignment of [`identify`]: `part` holds one row of `ng`
+/// group participations per pole, `dims[r]` is pole `r`'s dimension (1
+/// real, 2 a pair), `room[g]` group `g`'s capacity.
+fn greedy(part: &[f64], ng: usize, dims: &[usize], mut room: Vec<usize>) -> Vec<Option<usize>> {
+    let mut cands: Vec<Cand> = Vec::with_capacity(part.len());
+    for (r, row) in part.chunks_exact(ng.max(1)).enumerate() {
+        for (g, &p) in row.iter().enumerate() {
+            cands.push(Cand { p, r, g });
+        }
+    }
+    let mut heap = std::collections::BinaryHeap::from(cands);
+    let mut assigned: Vec<Option<usize>> = vec![None; dims.len()];
+    let mut unassigned = dims.len();
+    while unassigned > 0 {
+        let Some(Cand { r, g, .. }) = heap.pop() else {
+            break;
+        };
+        if assigned[r].is_none() && room[g] >= dims[r] {
+            assigned[r] = Some(g);
+            room[g] -= dims[r];
+            unassigned -= 1;
+        }
+    }
+    assigned
+}
+
 /// Poles of a model and their identification (see the module docs).
 pub fn modes(model: &StateSpace<f64>) -> Result<Modal, LinalgError> {
     let mut e = eigen(&model.a)?;
@@ -235,24 +289,16 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
     let part = |r: usize| &part_flat[r * ng..(r + 1) * ng];
     // Greedy assignment with capacity 2 per group: candidates by
     // participation, largest first, ties in (pole, group) order (the order
-    // they are generated in: the unstable sort with that tie-break is the
-    // stable sort, without its scratch buffer).
-    let mut cands: Vec<(f64, usize, usize)> = Vec::with_capacity(reps.len() * ng);
-    for r in 0..reps.len() {
-        for (g, &p) in part(r).iter().enumerate() {
-            cands.push((p, r, g));
-        }
-    }
-    cands.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-    let mut room: Vec<usize> = groups.iter().map(|g| g.len).collect();
-    let mut assigned: Vec<Option<usize>> = vec![None; reps.len()];
-    for &(_, r, g) in &cands {
-        let dim = if is_real(&e.values[reps[r]]) { 1 } else { 2 };
-        if assigned[r].is_none() && room[g] >= dim {
-            assigned[r] = Some(g);
-            room[g] -= dim;
-        }
-    }
+    // they are generated in, as a stable sort would keep them), popped from
+    // a max-heap (built in O(N)) until every pole has a group: the same
+    // sequence of decisions as sorting all `poles x groups` candidates,
+    // without sorting the many that come after the last assignment.
+    let dims: Vec<usize> = reps
+        .iter()
+        .map(|&i| if is_real(&e.values[i]) { 1 } else { 2 })
+        .collect();
+    let room: Vec<usize> = groups.iter().map(|g| g.len).collect();
+    let mut assigned = greedy(&part_flat, ng, &dims, room);
     // Anything left (capacity fragmented): the group it participates in most.
     for (r, a) in assigned.iter_mut().enumerate() {
         if a.is_none() {
@@ -416,6 +462,60 @@ mod tests {
                 .map(|g| (g.name.clone(), g.members().to_vec()))
                 .collect();
             assert_eq!(got, reference(&states), "{case:?}");
+        }
+    }
+
+    /// The heap-based greedy equals its definition (every candidate sorted
+    /// by participation, largest first, stable: ties in (pole, group)
+    /// order), on random participations with many exact ties, zeros and
+    /// fragmented capacity (real and complex poles mixed).
+    #[test]
+    fn greedy_matches_the_sorted_definition() {
+        fn reference(
+            part: &[f64],
+            ng: usize,
+            dims: &[usize],
+            mut room: Vec<usize>,
+        ) -> Vec<Option<usize>> {
+            let mut cands: Vec<(f64, usize, usize)> = Vec::new();
+            for (r, row) in part.chunks_exact(ng).enumerate() {
+                for (g, &p) in row.iter().enumerate() {
+                    cands.push((p, r, g));
+                }
+            }
+            cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let mut assigned = vec![None; dims.len()];
+            for &(_, r, g) in &cands {
+                if assigned[r].is_none() && room[g] >= dims[r] {
+                    assigned[r] = Some(g);
+                    room[g] -= dims[r];
+                }
+            }
+            assigned
+        }
+        let mut rng = crate::testutil::Lcg(12);
+        for case in 0..400 {
+            let ng = 2 + case % 9;
+            let np = 1 + (case / 3) % 12;
+            // participations from a few levels: exact ties are common
+            let levels = [0.0, 0.1, 0.25, 0.5, 1.0 / 3.0];
+            let part: Vec<f64> = (0..np * ng)
+                .map(|_| {
+                    let m = rng.mat(1, 1)[(0, 0)];
+                    levels[((m.abs() * 1e6) as usize) % levels.len()]
+                })
+                .collect();
+            let dims: Vec<usize> = (0..np)
+                .map(|r| if (r + case) % 3 == 0 { 1 } else { 2 })
+                .collect();
+            let room: Vec<usize> = (0..ng)
+                .map(|g| if (g + case) % 4 == 0 { 1 } else { 2 })
+                .collect();
+            assert_eq!(
+                greedy(&part, ng, &dims, room.clone()),
+                reference(&part, ng, &dims, room),
+                "case {case}"
+            );
         }
     }
 
