@@ -187,6 +187,13 @@ pub fn contract<T: Scalar>(g: &DMatrix<f64>, a: &DMatrix<T>) -> T {
 /// size otherwise. Each line is the derivative of one assignment of
 /// `rigid_a` / `elastic_a` (assemble.rs; paper Eqs. 5-17, Table 2).
 pub fn local_cotangent(veh: &Vehicle<f64>, g: &DMatrix<f64>) -> Result<Vehicle<f64>, ModelError> {
+    let bars = local_bars(veh, g)?;
+    Ok(veh.map_fields(&mut |path, _| bars.get(path).unwrap_or(0.0)))
+}
+
+/// [`local_cotangent`] without building a vehicle: the cotangents by
+/// [`ParamPath`] ([`LocalBars::get`]), what the evaluation path reads.
+pub fn local_bars(veh: &Vehicle<f64>, g: &DMatrix<f64>) -> Result<LocalBars, ModelError> {
     let n = veh.n_modes();
     let layout = StateLayout::new(n);
     let elastic = g.shape() == (layout.len(), layout.len());
@@ -237,7 +244,11 @@ pub fn local_cotangent(veh: &Vehicle<f64>, g: &DMatrix<f64>) -> Result<Vehicle<f
         bar.frequency_hz = w_bar * (2.0 * PI);
         bar.generalized_mass = xi_bar * (-xi / mode.generalized_mass);
     }
-    Ok(write_back(veh, &rig, &modes))
+    Ok(LocalBars {
+        rig,
+        modes,
+        io: None,
+    })
 }
 
 /// Cotangents of the rigid coefficients.
@@ -253,10 +264,10 @@ struct RigidBar {
 
 /// Cotangents of one mode's coefficients.
 #[derive(Clone)]
-struct ModeBar {
+pub(super) struct ModeBar {
     frequency_hz: f64,
     damping: f64,
-    generalized_mass: f64,
+    pub(super) generalized_mass: f64,
     cl_eta: f64,
     cl_etadot: f64,
     cm_eta: f64,
@@ -285,39 +296,119 @@ impl ModeBar {
     }
 }
 
-/// The cotangents as a vehicle (the registry walk puts them in parameter
-/// order, [`registry_vector`]).
-fn write_back(veh: &Vehicle<f64>, rig: &RigidBar, modes: &[ModeBar]) -> Vehicle<f64> {
-    veh.map_fields(&mut |path, _| match path {
-        ParamPath::Field(f) => match f {
-            "rigid.CL_alpha" => rig.cl_alpha,
-            "rigid.CL_q" => rig.cl_q,
-            "rigid.CM_alpha" => rig.cm_alpha,
-            "rigid.CM_q" => rig.cm_q,
-            "rigid.CD_0" => rig.cd_0,
-            "rigid.CD_alpha" => rig.cd_alpha,
-            "rigid.CD_q" => rig.cd_q,
-            _ => 0.0,
-        },
-        ParamPath::Mode(i, f) => modes.get(i).map_or(0.0, |b| match f {
-            "frequency_hz" => b.frequency_hz,
-            "damping" => b.damping,
-            "generalized_mass" => b.generalized_mass,
-            "CL_eta" => b.cl_eta,
-            "CL_etadot" => b.cl_etadot,
-            "CM_eta" => b.cm_eta,
-            "CM_etadot" => b.cm_etadot,
-            "CQ_alpha" => b.cq_alpha,
-            "CQ_q" => b.cq_q,
-            _ => 0.0,
-        }),
-        ParamPath::ModeEntry(i, f, j) => modes.get(i).map_or(0.0, |b| match f {
-            "CQ_eta" => b.cq_eta.get(j).copied().unwrap_or(0.0),
-            "CQ_etadot" => b.cq_etadot.get(j).copied().unwrap_or(0.0),
-            _ => 0.0,
-        }),
-        _ => 0.0,
-    })
+/// The cotangents of the local coefficients of one vehicle (rigid, modal,
+/// and with [`super::adjoint_io::add_io_bars`] the `B` / `C` ones).
+pub struct LocalBars {
+    rig: RigidBar,
+    pub(super) modes: Vec<ModeBar>,
+    /// Cotangents of the coefficients that enter `B` and `C` only.
+    pub(super) io: Option<super::adjoint_io::IoBars>,
+}
+
+/// Where a local coefficient's cotangent sits in a [`LocalBars`]: resolve
+/// the registry paths once ([`LocalBars::slot`]), read many cotangents by
+/// index ([`LocalBars::at`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    /// `rigid.CL_alpha, CL_q, CM_alpha, CM_q, CD_0, CD_alpha, CD_q`.
+    Rigid(usize),
+    /// `modes[i].frequency_hz, damping, generalized_mass, CL_eta,
+    /// CL_etadot, CM_eta, CM_etadot, CQ_alpha, CQ_q`.
+    Mode(usize, usize),
+    /// `modes[i].CQ_eta[j]` (`false`) or `CQ_etadot[j]` (`true`).
+    Entry(usize, bool, usize),
+    /// `controls[j].CL, CD, CM` (`B` only).
+    Control(usize, usize),
+    /// `modes[i].CQ_delta[j]` (`B` only).
+    CqDelta(usize, usize),
+    /// `modes[i].pitch_slope` (`C` only).
+    Slope(usize),
+}
+
+const RIGID: [&str; 7] = [
+    "rigid.CL_alpha",
+    "rigid.CL_q",
+    "rigid.CM_alpha",
+    "rigid.CM_q",
+    "rigid.CD_0",
+    "rigid.CD_alpha",
+    "rigid.CD_q",
+];
+const MODE: [&str; 9] = [
+    "frequency_hz",
+    "damping",
+    "generalized_mass",
+    "CL_eta",
+    "CL_etadot",
+    "CM_eta",
+    "CM_etadot",
+    "CQ_alpha",
+    "CQ_q",
+];
+
+impl LocalBars {
+    /// The slot of a local coefficient (of `A`, or of `B` / `C`:
+    /// [`super::adjoint_io::is_io_local`]); `None` for any other parameter.
+    pub fn slot(path: ParamPath) -> Option<Slot> {
+        Some(match path {
+            ParamPath::Field(f) => Slot::Rigid(RIGID.iter().position(|r| *r == f)?),
+            ParamPath::Mode(i, "pitch_slope") => Slot::Slope(i),
+            ParamPath::Mode(i, f) => Slot::Mode(i, MODE.iter().position(|m| *m == f)?),
+            ParamPath::ModeEntry(i, "CQ_eta", j) => Slot::Entry(i, false, j),
+            ParamPath::ModeEntry(i, "CQ_etadot", j) => Slot::Entry(i, true, j),
+            ParamPath::ModeEntry(i, "CQ_delta", j) => Slot::CqDelta(i, j),
+            ParamPath::Control(j, f) => {
+                Slot::Control(j, ["CL", "CD", "CM"].iter().position(|c| *c == f)?)
+            }
+            _ => return None,
+        })
+    }
+
+    /// The cotangent in `slot` (0 for a slot this pass did not reach: a
+    /// rigid-model cotangent has no mode entries, an `A`-only one no `B` /
+    /// `C` entries).
+    pub fn at(&self, slot: Slot) -> f64 {
+        let rig = &self.rig;
+        let mode = |i: usize| self.modes.get(i);
+        match slot {
+            Slot::Rigid(k) => [
+                rig.cl_alpha,
+                rig.cl_q,
+                rig.cm_alpha,
+                rig.cm_q,
+                rig.cd_0,
+                rig.cd_alpha,
+                rig.cd_q,
+            ]
+            .get(k)
+            .copied()
+            .unwrap_or(0.0),
+            Slot::Mode(i, k) => mode(i).map_or(0.0, |b| match k {
+                0 => b.frequency_hz,
+                1 => b.damping,
+                2 => b.generalized_mass,
+                3 => b.cl_eta,
+                4 => b.cl_etadot,
+                5 => b.cm_eta,
+                6 => b.cm_etadot,
+                7 => b.cq_alpha,
+                _ => b.cq_q,
+            }),
+            Slot::Entry(i, dot, j) => mode(i).map_or(0.0, |b| {
+                let v = if dot { &b.cq_etadot } else { &b.cq_eta };
+                v.get(j).copied().unwrap_or(0.0)
+            }),
+            Slot::Control(..) | Slot::CqDelta(..) | Slot::Slope(..) => {
+                self.io.as_ref().map_or(0.0, |io| io.at(slot))
+            }
+        }
+    }
+
+    /// The cotangent of the parameter at `path`; `None` for a parameter
+    /// that is not local (its derivative comes from elsewhere).
+    pub fn get(&self, path: ParamPath) -> Option<f64> {
+        Self::slot(path).map(|s| self.at(s))
+    }
 }
 
 /// A vehicle of per-field numbers (e.g. [`local_cotangent`]'s) as a vector
