@@ -181,6 +181,60 @@ fn groups(states: &[String]) -> Vec<Group> {
     g
 }
 
+/// A (pole, group) candidate of the greedy assignment, ordered for a
+/// max-heap: larger participation first (`f64::total_cmp`), then smaller
+/// pole index, then smaller group index.
+struct Cand {
+    p: f64,
+    r: usize,
+    g: usize,
+}
+
+impl Ord for Cand {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.p
+            .total_cmp(&o.p)
+            .then((o.r, o.g).cmp(&(self.r, self.g)))
+    }
+}
+impl PartialOrd for Cand {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl PartialEq for Cand {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o).is_eq()
+    }
+}
+impl Eq for Cand {}
+
+/// The greedy assignment of [`identify`]: `part` holds one row of `ng`
+/// group participations per pole, `dims[r]` is pole `r`'s dimension (1
+/// real, 2 a pair), `room[g]` group `g`'s capacity.
+fn greedy(part: &[f64], ng: usize, dims: &[usize], mut room: Vec<usize>) -> Vec<Option<usize>> {
+    let mut cands: Vec<Cand> = Vec::with_capacity(part.len());
+    for (r, row) in part.chunks_exact(ng.max(1)).enumerate() {
+        for (g, &p) in row.iter().enumerate() {
+            cands.push(Cand { p, r, g });
+        }
+    }
+    let mut heap = std::collections::BinaryHeap::from(cands);
+    let mut assigned: Vec<Option<usize>> = vec![None; dims.len()];
+    let mut unassigned = dims.len();
+    while unassigned > 0 {
+        let Some(Cand { r, g, .. }) = heap.pop() else {
+            break;
+        };
+        if assigned[r].is_none() && room[g] >= dims[r] {
+            assigned[r] = Some(g);
+            room[g] -= dims[r];
+            unassigned -= 1;
+        }
+    }
+    assigned
+}
+
 /// Poles of a model and their identification (see the module docs).
 pub fn modes(model: &StateSpace<f64>) -> Result<Modal, LinalgError> {
     let mut e = eigen(&model.a)?;
@@ -232,28 +286,23 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             *x = g.members().iter().map(|&k| p[k]).sum::<f64>() / total;
         }
     }
-    let part: Vec<&[f64]> = part_flat.chunks_exact(ng).collect();
-    // Greedy assignment with capacity 2 per group.
-    let mut cands: Vec<(f64, usize, usize)> = Vec::new();
-    for (r, ps) in part.iter().enumerate() {
-        for (g, &p) in ps.iter().enumerate() {
-            cands.push((p, r, g));
-        }
-    }
-    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let mut room: Vec<usize> = groups.iter().map(|g| g.len).collect();
-    let mut assigned: Vec<Option<usize>> = vec![None; reps.len()];
-    for &(_, r, g) in &cands {
-        let dim = if is_real(&e.values[reps[r]]) { 1 } else { 2 };
-        if assigned[r].is_none() && room[g] >= dim {
-            assigned[r] = Some(g);
-            room[g] -= dim;
-        }
-    }
+    let part = |r: usize| &part_flat[r * ng..(r + 1) * ng];
+    // Greedy assignment with capacity 2 per group: candidates by
+    // participation, largest first, ties in (pole, group) order (the order
+    // they are generated in, as a stable sort would keep them), popped from
+    // a max-heap (built in O(N)) until every pole has a group: the same
+    // sequence of decisions as sorting all `poles x groups` candidates,
+    // without sorting the many that come after the last assignment.
+    let dims: Vec<usize> = reps
+        .iter()
+        .map(|&i| if is_real(&e.values[i]) { 1 } else { 2 })
+        .collect();
+    let room: Vec<usize> = groups.iter().map(|g| g.len).collect();
+    let mut assigned = greedy(&part_flat, ng, &dims, room);
     // Anything left (capacity fragmented): the group it participates in most.
     for (r, a) in assigned.iter_mut().enumerate() {
         if a.is_none() {
-            let best = part[r]
+            let best = part(r)
                 .iter()
                 .enumerate()
                 .max_by(|x, y| x.1.total_cmp(y.1))
@@ -262,7 +311,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             *a = Some(best);
         }
     }
-    let mut poles: Vec<Pole> = reps
+    let mut poles: Vec<(usize, Pole)> = reps
         .iter()
         .enumerate()
         .map(|(r, &i)| {
@@ -271,14 +320,16 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
             let wn = z.norm();
             let mut participation: Vec<Participation> = groups
                 .iter()
-                .zip(part[r])
+                .zip(part(r))
                 .map(|(grp, &p)| Participation {
                     group: grp.name.clone(),
                     value: p,
                 })
                 .collect();
             participation.sort_by(|a, b| b.value.total_cmp(&a.value));
-            Pole {
+            // (the group index: the sort key of the mode name below)
+            let gi = if g < groups.len() { g } else { usize::MAX };
+            let pole = Pole {
                 mode: groups.get(g).map(|x| x.name.clone()).unwrap_or_default(),
                 kind: if is_real(&z) {
                     PoleKind::Real
@@ -294,25 +345,19 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
                 } else {
                     z.im / (2.0 * std::f64::consts::PI)
                 },
-                confidence: part[r][g],
+                confidence: part(r)[g],
                 repeated: repeated.contains(&i),
                 participation,
                 index: i,
-            }
+            };
+            (gi, pole)
         })
         .collect();
     // Name duplicates within a group (two real poles): _a (slower), _b.
-    let order = |m: &str| {
-        groups
-            .iter()
-            .position(|g| g.name == m)
-            .unwrap_or(usize::MAX)
-    };
-    poles.sort_by(|a, b| {
-        order(&a.mode)
-            .cmp(&order(&b.mode))
-            .then(a.wn.total_cmp(&b.wn))
-    });
+    // Sorted by group (the position of the mode's name among the groups:
+    // group names are distinct, so the group index itself), then `wn`.
+    poles.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.wn.total_cmp(&b.1.wn)));
+    let mut poles: Vec<Pole> = poles.into_iter().map(|(_, p)| p).collect();
     let mut k = 0;
     while k < poles.len() {
         let same = poles[k..]
@@ -417,6 +462,60 @@ mod tests {
                 .map(|g| (g.name.clone(), g.members().to_vec()))
                 .collect();
             assert_eq!(got, reference(&states), "{case:?}");
+        }
+    }
+
+    /// The heap-based greedy equals its definition (every candidate sorted
+    /// by participation, largest first, stable: ties in (pole, group)
+    /// order), on random participations with many exact ties, zeros and
+    /// fragmented capacity (real and complex poles mixed).
+    #[test]
+    fn greedy_matches_the_sorted_definition() {
+        fn reference(
+            part: &[f64],
+            ng: usize,
+            dims: &[usize],
+            mut room: Vec<usize>,
+        ) -> Vec<Option<usize>> {
+            let mut cands: Vec<(f64, usize, usize)> = Vec::new();
+            for (r, row) in part.chunks_exact(ng).enumerate() {
+                for (g, &p) in row.iter().enumerate() {
+                    cands.push((p, r, g));
+                }
+            }
+            cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let mut assigned = vec![None; dims.len()];
+            for &(_, r, g) in &cands {
+                if assigned[r].is_none() && room[g] >= dims[r] {
+                    assigned[r] = Some(g);
+                    room[g] -= dims[r];
+                }
+            }
+            assigned
+        }
+        let mut rng = crate::testutil::Lcg(12);
+        for case in 0..400 {
+            let ng = 2 + case % 9;
+            let np = 1 + (case / 3) % 12;
+            // participations from a few levels: exact ties are common
+            let levels = [0.0, 0.1, 0.25, 0.5, 1.0 / 3.0];
+            let part: Vec<f64> = (0..np * ng)
+                .map(|_| {
+                    let m = rng.mat(1, 1)[(0, 0)];
+                    levels[((m.abs() * 1e6) as usize) % levels.len()]
+                })
+                .collect();
+            let dims: Vec<usize> = (0..np)
+                .map(|r| if (r + case) % 3 == 0 { 1 } else { 2 })
+                .collect();
+            let room: Vec<usize> = (0..ng)
+                .map(|g| if (g + case) % 4 == 0 { 1 } else { 2 })
+                .collect();
+            assert_eq!(
+                greedy(&part, ng, &dims, room.clone()),
+                reference(&part, ng, &dims, room),
+                "case {case}"
+            );
         }
     }
 
