@@ -15,9 +15,9 @@
 //!   the implicit-function-theorem cotangents on `A(V0)`
 //!   ([`crate::analysis::flutter::point_cotangents`]);
 //! - `ks_damping`: one cotangent on `A(V_k)` per grid speed (softmax
-//!   weights of the damping-ratio cotangents, [`super::adjoint_ks`]);
+//!   weights of the damping-ratio cotangents, `evaluate::adjoint_ks`);
 //! - residue magnitudes `|R_kij|`: cotangents on `A`, `B` and `C`
-//!   ([`super::adjoint_residue`], [`crate::model::adjoint_io`]).
+//!   (`evaluate::adjoint_residue`, `model::adjoint_io`).
 //!
 //! Every other output (zeros, DC gains, `B`/`C`/`D` entries, SEA
 //! derivatives), and every output of a feedback or geometry-derived

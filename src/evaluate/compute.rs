@@ -1,4 +1,4 @@
-//! The scalar-generic half of an evaluation: each [`Plan`] computed on a
+//! The scalar-generic half of an evaluation: each `Plan` computed on a
 //! vehicle lifted to `T`, with the model built only as far as needed.
 
 use super::output::{CrossingQuantity, MatrixName};

@@ -68,7 +68,7 @@ pub enum Derivatives {
     ForwardJacobian,
     /// The Jacobian by the reverse pass of [`adjoint`] wherever it applies,
     /// whatever the size (`Jacobian` takes the forward blocks instead when
-    /// they are cheaper: [`prefer_reverse`]).
+    /// they are cheaper: `prefer_reverse`).
     ReverseJacobian,
 }
 
@@ -437,5 +437,5 @@ fn prefer_reverse(design: &Design, a_only: bool) -> bool {
 }
 
 /// Forward blocks up to which [`Derivatives::Jacobian`] keeps the forward
-/// path ([`prefer_reverse`]).
+/// path (`prefer_reverse`).
 pub const CROSSOVER_BLOCKS: usize = 2;

@@ -1,5 +1,5 @@
 //! The f64 half of an evaluation: one model, one eigendecomposition, at
-//! most one sweep, and per output a resolved [`Plan`] (indices, weights,
+//! most one sweep, and per output a resolved `Plan` (indices, weights,
 //! the crossing it refers to) with every check that does not need duals.
 
 use super::output::{CrossingKind, CrossingQuantity, MatrixName, Output};

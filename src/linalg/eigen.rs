@@ -4,7 +4,7 @@
 //!
 //! Two kernels, chosen by size ([`FAER_CROSSOVER`]): up to it, flexdyn's own
 //! small-matrix kernel (Hessenberg reduction and Francis double-shift QR in
-//! [`super::hqr`], eigenvectors by substitution in [`super::eigvec`]), which
+//! `linalg::hqr`, eigenvectors by substitution in `linalg::eigvec`), which
 //! allocates nothing once an [`EigenWorkspace`] has the size; above it,
 //! faer's blocked `evd_real` (multishift QR with aggressive early deflation),
 //! sequential. Both give the same conventions and go through the same checks
@@ -375,9 +375,9 @@ thread_local! {
 ///
 /// Up to [`FAER_CROSSOVER`] states, the small-matrix kernel: `A` scaled by
 /// a power of 2, the real Schur form `A = Q T Q^T` by Householder
-/// Hessenberg reduction and Francis double-shift QR ([`super::hqr`]), each
+/// Hessenberg reduction and Francis double-shift QR (`linalg::hqr`), each
 /// right eigenvector by back-substitution on `T` and each left one by
-/// forward substitution, mapped by `Q` ([`super::eigvec`]). Above it,
+/// forward substitution, mapped by `Q` (`linalg::eigvec`). Above it,
 /// faer 0.24's `evd_real` (sequential), whose right vectors are checked by
 /// their residual on `A`. Where a check fails (repeated eigenvalues), that
 /// eigenvalue's right vector comes from two steps of inverse iteration on

@@ -1,8 +1,8 @@
 //! Dense linear algebra used by the models and analyses.
 //!
 //! - [`eigen`](mod@eigen): f64 eigen-decomposition with right and left
-//!   eigenvectors: a small-matrix kernel ([`hqr`](mod@hqr): Hessenberg +
-//!   Francis double-shift QR; [`eigvec`](mod@eigvec): eigenvectors from the
+//!   eigenvectors: a small-matrix kernel (`hqr`: Hessenberg +
+//!   Francis double-shift QR; `eigvec`: eigenvectors from the
 //!   Schur form) and faer's blocked `evd_real` for large matrices.
 //! - [`first_order`]: the first-order root perturbation `w dA v / (w v)`.
 //! - [`lift`]: lift f64 eigenpairs to any [`Scalar`](crate::Scalar) (dual

@@ -297,7 +297,7 @@ impl ModeBar {
 }
 
 /// The cotangents of the local coefficients of one vehicle (rigid, modal,
-/// and with [`super::adjoint_io::add_io_bars`] the `B` / `C` ones).
+/// and with [`super::adjoint_io::local_bars_io`] the `B` / `C` ones).
 pub struct LocalBars {
     rig: RigidBar,
     pub(super) modes: Vec<ModeBar>,
