@@ -32,7 +32,7 @@ def median_us(stmt, number):
 
 def main(path, out=None):
     doc = json.load(open(path))
-    rows = {"numpy": np.__version__, "states": [], "eig_us": [], "eig_inv_us": []}
+    table = {"numpy": np.__version__, "states": [], "eig_us": [], "eig_inv_us": []}
     print("numpy", np.__version__)
     mats = {k: np.array(v) for k, v in doc["maewing2"].items()}
     print("maewing2: rigid + elastic + SEA eig: %.1f us" % median_us(
@@ -46,12 +46,12 @@ def main(path, out=None):
         t_eig = median_us(lambda: np.linalg.eig(a), number)
         t_inv = median_us(lambda: np.linalg.inv(np.linalg.eig(a)[1]), number)
         print("%3s modes (%3d states): eig %.1f us, eig + inv %.1f us" % (modes, n, t_eig, t_inv))
-        rows["states"].append(n)
-        rows["eig_us"].append(t_eig)
-        rows["eig_inv_us"].append(t_inv)
+        table["states"].append(n)
+        table["eig_us"].append(t_eig)
+        table["eig_inv_us"].append(t_inv)
     if out is not None:
         with open(out, "w") as f:
-            json.dump(rows, f, indent=1)
+            json.dump(table, f, indent=1)
         print("wrote", out)
 
 

@@ -2,8 +2,9 @@
 //! to `target/criterion/` (run the benches first):
 //!
 //! - `docs/figures/scaling.svg`: `cargo bench --bench scaling` (analysis,
-//!   per-speed eigen-decomposition, 66-speed sweep, flutter point gradient,
-//!   SEA Jacobian against the number of states of the random aircraft);
+//!   per-speed eigen-decomposition, 66-speed sweep on the grid and by
+//!   continuation, flutter point gradient, SEA and residue Jacobians against
+//!   the number of states of the random aircraft);
 //! - `docs/figures/eigen_kernels.svg`: `cargo bench --bench eigen` (the
 //!   small-matrix kernel and faer's `evd_real` against size: the crossover).
 //!
@@ -43,7 +44,12 @@ fn numpy_series(path: &Path) -> Option<Series> {
     let column = |key: &str| -> Option<Vec<f64>> {
         doc[key].as_array()?.iter().map(|v| v.as_f64()).collect()
     };
-    let (x, y) = (column("states")?, column("eig_inv_us")?);
+    let mut points: Vec<(f64, f64)> = column("states")?
+        .into_iter()
+        .zip(column("eig_inv_us")?)
+        .collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (x, y): (Vec<f64>, Vec<f64>) = points.into_iter().unzip();
     for (x, y) in x.iter().zip(&y) {
         println!("{:>16} {x:>5} states: {y:12.1} us", "numpy eig+inv");
     }
@@ -68,9 +74,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let workloads = [
         ("analysis", "analysis (assemble, eigen, identify)"),
         ("eigen", "one eigen-decomposition"),
-        ("sweep", "flutter sweep, 66 speeds"),
+        ("sweep", "flutter sweep 30-160 kt, 2 kt grid"),
+        ("sweep/continuation", "the same sweep by continuation"),
         ("point_gradient", "flutter point gradient, all parameters"),
         ("sea_jacobian", "SEA Jacobian, all parameters"),
+        ("residue_jacobian", "two residues' Jacobian, all parameters"),
     ];
     let mut s: Vec<Series> = workloads
         .iter()
