@@ -142,6 +142,41 @@ pub fn random_aircraft(n: usize, seed: u64) -> Result<Vehicle<f64>, InputError> 
     )
 }
 
+/// Every aircraft file shipped in this repository (`studies/` and its
+/// `geri`, `maewing1` and `maewing2` folders, TOML or JSON) that loads as an
+/// aircraft, with its path, sorted by path; study files and the GeRi
+/// mode-shape table do not load as aircraft and are skipped. For the tests
+/// that must hold on every shipped aircraft (the paths are this checkout's,
+/// fixed when the crate is compiled).
+pub fn shipped_aircraft() -> std::io::Result<Vec<(std::path::PathBuf, Vehicle<f64>)>> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in [
+        "studies",
+        "studies/geri",
+        "studies/maewing1",
+        "studies/maewing2",
+    ] {
+        for entry in std::fs::read_dir(root.join(dir))? {
+            let p = entry?.path();
+            if matches!(
+                p.extension().and_then(|x| x.to_str()),
+                Some("toml" | "json")
+            ) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    Ok(files
+        .into_iter()
+        .filter_map(|f| {
+            let v = crate::vehicle::load(&f).ok()?;
+            Some((f, v))
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -102,29 +102,10 @@ fn locus_is_fresh(what: &str, v: &Vehicle<f64>, kind: ModelKind, s: &FlutterSwee
 }
 
 fn shipped_aircraft() -> Vec<(String, Vehicle<f64>)> {
-    let mut files = Vec::new();
-    for dir in [
-        "studies",
-        "studies/geri",
-        "studies/maewing1",
-        "studies/maewing2",
-    ] {
-        let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if matches!(
-                p.extension().and_then(|x| x.to_str()),
-                Some("toml" | "json")
-            ) {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
-    files
-        .iter()
-        // study files (and the GeRi mode-shape table) are not aircraft
-        .filter_map(|f| Some((f.display().to_string(), flexdyn::vehicle::load(f).ok()?)))
+    flexdyn::testing::shipped_aircraft()
+        .expect("the studies folders are readable")
+        .into_iter()
+        .map(|(f, v)| (f.display().to_string(), v))
         .collect()
 }
 

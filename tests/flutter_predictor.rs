@@ -59,35 +59,13 @@ fn same_crossings(what: &str, kt: f64, new: &FlutterSweep, old: &FlutterSweep) {
 
 #[test]
 fn shipped_aircraft_same_crossings() {
-    let mut files = Vec::new();
-    for dir in [
-        "studies",
-        "studies/geri",
-        "studies/maewing1",
-        "studies/maewing2",
-    ] {
-        let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if matches!(
-                p.extension().and_then(|x| x.to_str()),
-                Some("toml" | "json")
-            ) {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
+    let shipped = flexdyn::testing::shipped_aircraft().expect("the studies folders are readable");
     let mut swept = 0;
-    for f in &files {
-        // study files (and the GeRi mode-shape table) are not aircraft
-        let Ok(v) = flexdyn::vehicle::load(f) else {
-            continue;
-        };
+    for (f, v) in &shipped {
         swept += 1;
         let kt = v.units.speed_per_kt();
         for kind in [ModelKind::Elastic, ModelKind::Rigid] {
-            let (new, old) = both(&v, kind);
+            let (new, old) = both(v, kind);
             let what = format!("{} {kind:?}", f.display());
             same_crossings(&what, kt, &new, &old);
             // prediction settles steps correlation found weak, never the
