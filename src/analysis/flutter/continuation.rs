@@ -162,20 +162,11 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
     let mut cur = point(sys, from)?;
     let e0 = cur.eig.clone();
     let n = e0.len();
-    let mut out = Tracking {
-        speeds: vec![from],
-        values: (0..n).map(|b| vec![e0.values[b]]).collect(),
-        index: (0..n).map(|b| vec![b]).collect(),
-        correlation: vec![vec![1.0]; n],
-        refinements: 0,
-        weak_steps: vec![],
-        refinement_budget: opts
-            .track
-            .max_total_refinements
-            .unwrap_or_else(|| default_refinement_budget(grid_len)),
-        budget_exhausted: None,
-        kept: vec![],
-    };
+    let budget = opts
+        .track
+        .max_total_refinements
+        .unwrap_or_else(|| default_refinement_budget(grid_len));
+    let mut out = Tracking::start(from, &e0, budget);
     let mut perm: Vec<usize> = (0..n).collect();
     let mut prev: Option<(f64, Vec<Complex<f64>>)> = None;
     // computed points beyond `cur`, not used yet
@@ -270,7 +261,7 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
             None => {
                 // at the grid's step or finer, the grid's rule: a step the
                 // eigenvector correlation settles is accepted
-                let corr = (h1 <= h_floor * (1.0 + 1e-9)).then(|| {
+                let correlate = || {
                     track::correlation_step(
                         cur.speed,
                         &cur.eig,
@@ -279,7 +270,8 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
                         p1.speed,
                         &p1.eig,
                     )
-                });
+                };
+                let corr = (h1 <= h_floor * (1.0 + 1e-9)).then(correlate);
                 let strong = corr.as_ref().is_some_and(|(assign, worst, _)| {
                     *worst >= opts.track.min_correlation && hermite_ok(&cur, &p1, &perm, assign)
                 });
@@ -295,16 +287,7 @@ pub(super) fn continuation<S: SpeedSystem + Sync>(
                         continue;
                     }
                     corr => {
-                        let (assign, worst, c) = corr.unwrap_or_else(|| {
-                            track::correlation_step(
-                                cur.speed,
-                                &cur.eig,
-                                &perm,
-                                prev.clone(),
-                                p1.speed,
-                                &p1.eig,
-                            )
-                        });
+                        let (assign, worst, c) = corr.unwrap_or_else(correlate);
                         if worst < opts.track.min_correlation {
                             out.weak_steps.push(p1.speed);
                             if !smallest && out.budget_exhausted.is_none() {

@@ -114,6 +114,23 @@ pub struct Tracking {
 }
 
 impl Tracking {
+    /// A tracking that starts at speed `s0` with the decomposition `e0`:
+    /// branch `b` is eigenvalue `b` there, with correlation 1.
+    pub(super) fn start(s0: f64, e0: &Eigen, refinement_budget: usize) -> Self {
+        let n = e0.len();
+        Tracking {
+            speeds: vec![s0],
+            values: (0..n).map(|b| vec![e0.values[b]]).collect(),
+            index: (0..n).map(|b| vec![b]).collect(),
+            correlation: vec![vec![1.0]; n],
+            refinements: 0,
+            weak_steps: vec![],
+            refinement_budget,
+            budget_exhausted: None,
+            kept: vec![],
+        }
+    }
+
     /// The kept decomposition at `speeds[k]` ([`Tracking::kept`]).
     pub fn kept_at(&self, k: usize) -> Option<&Eigen> {
         self.kept
@@ -277,19 +294,10 @@ pub fn track_with(
     };
     let e0 = eig_at(s0)?;
     let n = e0.len();
-    let mut out = Tracking {
-        speeds: vec![s0],
-        values: (0..n).map(|b| vec![e0.values[b]]).collect(),
-        index: (0..n).map(|b| vec![b]).collect(),
-        correlation: vec![vec![1.0]; n],
-        refinements: 0,
-        weak_steps: vec![],
-        refinement_budget: opts
-            .max_total_refinements
-            .unwrap_or_else(|| default_refinement_budget(grid.len())),
-        budget_exhausted: None,
-        kept: vec![],
-    };
+    let budget = opts
+        .max_total_refinements
+        .unwrap_or_else(|| default_refinement_budget(grid.len()));
+    let mut out = Tracking::start(s0, &e0, budget);
     let mut head = Head {
         speed: s0,
         eig: e0,
