@@ -7,7 +7,7 @@
 use flexdyn::cli::{run_captured, Cli};
 use std::path::PathBuf;
 
-const MAEWING1: &str = include_str!("../studies/maewing1.toml");
+const MAEWING1: &str = include_str!("../../studies/maewing1.toml");
 
 fn dir(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))

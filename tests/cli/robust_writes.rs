@@ -6,7 +6,7 @@
 use flexdyn::cli::{run_captured, Cli};
 use std::path::{Path, PathBuf};
 
-const MAEWING1: &str = include_str!("../studies/maewing1.toml");
+const MAEWING1: &str = include_str!("../../studies/maewing1.toml");
 const M1: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/maewing1.toml");
 
 fn dir(name: &str) -> PathBuf {

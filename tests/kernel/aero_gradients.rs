@@ -3,7 +3,7 @@
 //! state-matrix sparsity on a geometry aircraft, and the sensitivity of an
 //! impulse residue to a flap edge through `evaluate::sensitivity`.
 
-mod common;
+use crate::common;
 use common::*;
 use flexdyn::vehicle::{ParamPath, Vehicle};
 use nalgebra::{Dyn, U1};

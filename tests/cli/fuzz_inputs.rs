@@ -20,9 +20,9 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::path::{Path, PathBuf};
 
-const MAEWING1: &str = include_str!("../studies/maewing1.toml");
-const MAEWING2: &str = include_str!("../studies/maewing2.toml");
-const STUDY1: &str = include_str!("../studies/maewing1/study.toml");
+const MAEWING1: &str = include_str!("../../studies/maewing1.toml");
+const MAEWING2: &str = include_str!("../../studies/maewing2.toml");
+const STUDY1: &str = include_str!("../../studies/maewing1/study.toml");
 
 fn cases() -> u32 {
     std::env::var("FLEXDYN_FUZZ_CASES")

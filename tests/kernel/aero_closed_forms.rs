@@ -1,7 +1,7 @@
 //! The vortex lattice against closed forms and classic lifting-surface
 //! results, and the consistency checks of issue 11.
 
-mod common;
+use crate::common;
 use common::*;
 use flexdyn::aero::{derivatives, Options};
 use std::f64::consts::PI;

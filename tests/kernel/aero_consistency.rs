@@ -2,7 +2,7 @@
 //! rigid derivatives, and flap edges swept across a strip give continuous
 //! derivatives.
 
-mod common;
+use crate::common;
 use common::*;
 use flexdyn::aero::{derivatives, Options};
 

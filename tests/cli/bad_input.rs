@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const MAEWING1: &str = include_str!("../studies/maewing1.toml");
+const MAEWING1: &str = include_str!("../../studies/maewing1.toml");
 
 fn tmp(name: &str, text: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bad_input");

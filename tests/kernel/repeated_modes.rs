@@ -4,7 +4,7 @@
 //! each pole after its own mode (with full confidence), flag the pair as
 //! repeated, and leave every basis-independent result unchanged.
 
-mod common;
+use crate::common;
 
 use flexdyn::analysis::modes;
 use flexdyn::model::{assemble, ModelKind};

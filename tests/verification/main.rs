@@ -1,0 +1,10 @@
+//! Verification against the seed paper's tables and independent references.
+//!
+//! One test binary for the group (each file in `tests/` would otherwise link
+//! the whole crate on its own): one module per former test file, test names
+//! and their doc comments unchanged.
+
+mod aero_aircraft;
+mod flutter_verification;
+mod verification_maewing1;
+mod verification_maewing2;
