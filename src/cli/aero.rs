@@ -4,6 +4,7 @@
 
 use crate::aero::{apply, derivatives, AeroDerivatives, Options};
 use crate::study::Table;
+use crate::vehicle::names::{self, Coefficient, Presence};
 use crate::vehicle::{file::load_tabulated, DerivativeSource, Vehicle};
 use crate::Error;
 use serde_json::{json, Value};
@@ -112,13 +113,17 @@ fn to_json(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Valu
         "elastic_rates": match v.elastic_rates { crate::vehicle::RateConvention::PerV => "per_V", crate::vehicle::RateConvention::PerQhat => "per_qhat" },
         "method": d.method.name(),
         "lattice": {"spanwise": g.map(|g| g.panels.spanwise), "chordwise": g.map(|g| g.panels.chordwise), "strips_per_half_wing": d.lattice.ns},
-        "rigid": {"CL_alpha": d.rigid.cl_alpha, "CM_alpha": d.rigid.cm_alpha, "CL_q": d.rigid.cl_q, "CM_q": d.rigid.cm_q},
+        "rigid": derived_rows(names::RIGID, v.rigid.coefficients()),
         "controls": d.controls.iter().map(|c| json!({"name": c.name, "CL": c.cl, "CM": c.cm, "CD": c.cd})).collect::<Vec<_>>(),
-        "modes": d.modes.iter().map(|m| json!({
-            "name": m.name, "CL_eta": m.cl_eta, "CL_etadot": m.cl_etadot, "CM_eta": m.cm_eta,
-            "CM_etadot": m.cm_etadot, "CQ_alpha": m.cq_alpha, "CQ_q": m.cq_q, "CQ_eta": m.cq_eta,
-            "CQ_etadot": m.cq_etadot, "CQ_delta": m.cq_delta, "pitch_slope": m.pitch_slope,
-        })).collect::<Vec<_>>(),
+        "modes": d.modes.iter().zip(&v.modes).map(|(m, vm)| {
+            let mut row = derived_rows(names::MODE, vm.coefficients());
+            for (c, x) in names::MODE_ARRAYS.iter().zip([&m.cq_eta, &m.cq_etadot, &m.cq_delta]) {
+                row.insert(c.key.into(), json!(x));
+            }
+            row.insert("name".into(), json!(m.name));
+            row.insert("pitch_slope".into(), json!(m.pitch_slope));
+            Value::Object(row)
+        }).collect::<Vec<_>>(),
         "induced_drag": {"inputs": d.induced_drag.inputs, "H": h, "g": d.induced_drag.g, "c": d.induced_drag.c},
         "trim_alpha": d.trim_alpha,
         "lateral": {
@@ -128,6 +133,25 @@ fn to_json(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Valu
         },
         "tabulated": cmp.iter().map(|c| json!({"name": c.name, "derived": c.derived, "tabulated": c.tabulated, "relative_difference": c.rel()})).collect::<Vec<_>>(),
     })
+}
+
+/// The rows of a table that the aero layer derives ([`Presence::Table`]),
+/// by key.
+fn derived_rows(table: &[Coefficient], values: Vec<&f64>) -> serde_json::Map<String, Value> {
+    table
+        .iter()
+        .zip(values)
+        .filter(|(c, _)| c.presence == Presence::Table)
+        .map(|(c, x)| (c.key.to_string(), json!(x)))
+        .collect()
+}
+
+/// The keys of a table's derived rows.
+fn derived_keys(table: &[Coefficient]) -> impl Iterator<Item = String> + '_ {
+    table
+        .iter()
+        .filter(|c| c.presence == Presence::Table)
+        .map(|c| c.key.to_string())
 }
 
 fn f(x: f64) -> String {
@@ -150,16 +174,16 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
     );
     let r = &d.rigid;
     let t = Table {
-        header: ["CL_alpha", "CM_alpha", "CL_q", "CM_q", "Cl_p"]
-            .map(String::from)
-            .to_vec(),
-        rows: vec![vec![
-            f(r.cl_alpha),
-            f(r.cm_alpha),
-            f(r.cl_q),
-            f(r.cm_q),
-            r.roll_p.map_or("-".into(), f),
-        ]],
+        header: derived_keys(names::RIGID)
+            .chain(["Cl_p".to_string()])
+            .collect(),
+        rows: vec![names::RIGID
+            .iter()
+            .zip(v.rigid.coefficients())
+            .filter(|(c, _)| c.presence == Presence::Table)
+            .map(|(_, x)| f(*x))
+            .chain([r.roll_p.map_or("-".into(), f)])
+            .collect()],
     };
     s.push_str(&format!("Rigid\n{}\n\n", t.to_text()));
     let t = Table {
@@ -186,34 +210,25 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
         t.to_text()
     ));
     let t = Table {
-        header: [
-            "mode",
-            "CL_eta",
-            "CL_etadot",
-            "CM_eta",
-            "CM_etadot",
-            "CQ_alpha",
-            "CQ_q",
-            "Cl_eta",
-            "pitch_slope",
-        ]
-        .map(String::from)
-        .to_vec(),
+        header: std::iter::once("mode".to_string())
+            .chain(derived_keys(names::MODE))
+            .chain(["Cl_eta".to_string(), "pitch_slope".to_string()])
+            .collect(),
         rows: d
             .modes
             .iter()
-            .map(|m| {
-                vec![
-                    m.name.clone(),
-                    f(m.cl_eta),
-                    f(m.cl_etadot),
-                    f(m.cm_eta),
-                    f(m.cm_etadot),
-                    f(m.cq_alpha),
-                    f(m.cq_q),
-                    f(m.roll_eta),
-                    f(m.pitch_slope),
-                ]
+            .zip(&v.modes)
+            .map(|(m, vm)| {
+                std::iter::once(m.name.clone())
+                    .chain(
+                        names::MODE
+                            .iter()
+                            .zip(vm.coefficients())
+                            .filter(|(c, _)| c.presence == Presence::Table)
+                            .map(|(_, x)| f(*x)),
+                    )
+                    .chain([f(m.roll_eta), f(m.pitch_slope)])
+                    .collect()
             })
             .collect(),
     };

@@ -407,7 +407,11 @@ pub fn output_names(v: &Vehicle<f64>, kind: ModelKind) -> Result<Vec<String>, An
         }
     }
     if kind != ModelKind::Elastic {
-        out.extend(["CL_alpha", "CL_q", "CM_alpha", "CM_q"].map(String::from));
+        out.extend(
+            crate::vehicle::names::recovered_rigid()
+                .iter()
+                .map(|c| c.key.to_string()),
+        );
         for c in &v.controls {
             out.push(format!("CL_{}", c.name));
             out.push(format!("CM_{}", c.name));

@@ -188,7 +188,12 @@ impl Base {
                     )));
                 }
                 let key = match d.as_str() {
-                    "CL_alpha" | "CL_q" | "CM_alpha" | "CM_q" => d.clone(),
+                    k if crate::vehicle::names::recovered_rigid()
+                        .iter()
+                        .any(|c| c.key == k) =>
+                    {
+                        d.clone()
+                    }
                     other => {
                         let (coef, control) = other.split_at(3);
                         let j = v.control_index(control).ok_or_else(|| AnalysisError::UnknownName {

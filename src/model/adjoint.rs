@@ -44,7 +44,7 @@
 
 use super::assemble::{dims, Dim};
 use super::{ModelError, ModelKind, StateLayout};
-use crate::vehicle::{ParamPath, Vehicle};
+use crate::vehicle::{names, ParamPath, Vehicle};
 use crate::Scalar;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
@@ -58,34 +58,21 @@ pub fn applies(veh: &Vehicle<f64>) -> bool {
 }
 
 /// Whether a registry parameter is a local coefficient whose cotangent
-/// [`local_cotangent`] returns (see the module docs).
+/// [`local_cotangent`] returns (see the module docs): a rigid or modal row
+/// of the table of names that reaches `A` ([`names::Reach::A`]).
 pub fn is_local(path: ParamPath) -> bool {
-    match path {
-        ParamPath::Field(f) => matches!(
-            f,
-            "rigid.CL_alpha"
-                | "rigid.CL_q"
-                | "rigid.CM_alpha"
-                | "rigid.CM_q"
-                | "rigid.CD_0"
-                | "rigid.CD_alpha"
-                | "rigid.CD_q"
-        ),
-        ParamPath::Mode(_, f) => matches!(
-            f,
-            "frequency_hz"
-                | "damping"
-                | "generalized_mass"
-                | "CL_eta"
-                | "CL_etadot"
-                | "CM_eta"
-                | "CM_etadot"
-                | "CQ_alpha"
-                | "CQ_q"
-        ),
-        ParamPath::ModeEntry(_, f, _) => matches!(f, "CQ_eta" | "CQ_etadot"),
-        _ => false,
+    a_row(path).is_some()
+}
+
+/// The table row of a coefficient that reaches `A` (rigid, modal or a
+/// modal array entry), with its index in its table.
+fn a_row(path: ParamPath) -> Option<usize> {
+    if matches!(path, ParamPath::Control(..)) {
+        return None;
     }
+    names::coefficient(path)
+        .filter(|c| c.reach == names::Reach::A)
+        .and(names::row(path))
 }
 
 /// The model whose `A` the open-loop cotangent lives on: the rigid `A` for
@@ -325,41 +312,21 @@ pub enum Slot {
     Slope(usize),
 }
 
-const RIGID: [&str; 7] = [
-    "rigid.CL_alpha",
-    "rigid.CL_q",
-    "rigid.CM_alpha",
-    "rigid.CM_q",
-    "rigid.CD_0",
-    "rigid.CD_alpha",
-    "rigid.CD_q",
-];
-const MODE: [&str; 9] = [
-    "frequency_hz",
-    "damping",
-    "generalized_mass",
-    "CL_eta",
-    "CL_etadot",
-    "CM_eta",
-    "CM_etadot",
-    "CQ_alpha",
-    "CQ_q",
-];
-
 impl LocalBars {
     /// The slot of a local coefficient (of `A`, or of `B` / `C`:
     /// [`super::adjoint_io::is_io_local`]); `None` for any other parameter.
     pub fn slot(path: ParamPath) -> Option<Slot> {
         Some(match path {
-            ParamPath::Field(f) => Slot::Rigid(RIGID.iter().position(|r| *r == f)?),
+            ParamPath::Field(_) => Slot::Rigid(a_row(path)?),
             ParamPath::Mode(i, "pitch_slope") => Slot::Slope(i),
-            ParamPath::Mode(i, f) => Slot::Mode(i, MODE.iter().position(|m| *m == f)?),
-            ParamPath::ModeEntry(i, "CQ_eta", j) => Slot::Entry(i, false, j),
-            ParamPath::ModeEntry(i, "CQ_etadot", j) => Slot::Entry(i, true, j),
-            ParamPath::ModeEntry(i, "CQ_delta", j) => Slot::CqDelta(i, j),
-            ParamPath::Control(j, f) => {
-                Slot::Control(j, ["CL", "CD", "CM"].iter().position(|c| *c == f)?)
-            }
+            ParamPath::Mode(i, _) => Slot::Mode(i, a_row(path)?),
+            // the arrays in table order: CQ_eta, CQ_etadot (A), CQ_delta (B)
+            ParamPath::ModeEntry(i, _, j) => match names::row(path)? {
+                0 => Slot::Entry(i, false, j),
+                1 => Slot::Entry(i, true, j),
+                _ => Slot::CqDelta(i, j),
+            },
+            ParamPath::Control(j, _) => Slot::Control(j, names::row(path)?),
             _ => return None,
         })
     }

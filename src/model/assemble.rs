@@ -232,16 +232,15 @@ fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
 /// `[[feedback]]` loops `B` and `C` reach the closed-loop `A`: then every
 /// parameter may (see [`crate::evaluate::Design`]).
 pub fn enters_state_matrix(path: ParamPath) -> bool {
+    // a coefficient by its row of the table of names
+    if let Some(c) = crate::vehicle::names::coefficient(path) {
+        return c.reach == crate::vehicle::names::Reach::A;
+    }
     !matches!(
         path,
-        ParamPath::Control(..)
-            | ParamPath::ModeEntry(_, "CQ_delta", _)
-            | ParamPath::Mode(_, "pitch_slope")
+        ParamPath::Mode(_, "pitch_slope")
             | ParamPath::Field("reference.span")
             | ParamPath::Flap(..)
-            | ParamPath::Field("rigid.CL_0")
-            | ParamPath::Field("rigid.CM_0")
-            | ParamPath::Mode(_, "CQ_0")
     )
 }
 

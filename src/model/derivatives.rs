@@ -22,14 +22,28 @@ pub struct NondimDerivatives<T> {
 }
 
 impl<T: Scalar> NondimDerivatives<T> {
+    /// The alpha and q derivatives in the order of
+    /// [`names::recovered_rigid`](crate::vehicle::names::recovered_rigid).
+    pub fn rigid(&self) -> [&T; 4] {
+        [&self.CL_alpha, &self.CL_q, &self.CM_alpha, &self.CM_q]
+    }
+
+    /// One derivative by its name (`CL_alpha`, `CM_q`, ...; the controls'
+    /// as `CL_delta[j]`), as [`NondimDerivatives::named`] names them.
+    pub fn get(&self, name: &str) -> Option<T> {
+        self.named()
+            .into_iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, x)| x)
+    }
+
     /// Named entries, e.g. `("CL_alpha", x)`, `("CM_delta[2]", x)`.
     pub fn named(&self) -> Vec<(String, T)> {
-        let mut out = vec![
-            ("CL_alpha".to_string(), self.CL_alpha.clone()),
-            ("CL_q".to_string(), self.CL_q.clone()),
-            ("CM_alpha".to_string(), self.CM_alpha.clone()),
-            ("CM_q".to_string(), self.CM_q.clone()),
-        ];
+        let mut out: Vec<(String, T)> = crate::vehicle::names::recovered_rigid()
+            .iter()
+            .zip(self.rigid())
+            .map(|(c, x)| (c.key.to_string(), x.clone()))
+            .collect();
         for (j, x) in self.CL_delta.iter().enumerate() {
             out.push((format!("CL_delta[{j}]"), x.clone()));
         }

@@ -52,6 +52,16 @@ pub struct ControlDerivDoc {
 }
 
 impl DerivativesDoc {
+    /// One rigid derivative by name ([`crate::vehicle::names::recovered_rigid`]).
+    pub fn rigid(&self, name: &str) -> Option<f64> {
+        let values = [self.CL_alpha, self.CL_q, self.CM_alpha, self.CM_q];
+        crate::vehicle::names::recovered_rigid()
+            .iter()
+            .zip(values)
+            .find(|(c, _)| c.key == name)
+            .map(|(_, x)| x)
+    }
+
     fn new(v: &Vehicle<f64>, d: &NondimDerivatives<f64>) -> Self {
         DerivativesDoc {
             CL_alpha: d.CL_alpha,

@@ -65,20 +65,7 @@ fn ms() -> f64 {
 }
 
 pub(crate) const BLEND_KEYS: Section = Section {
-    keys: &[
-        "aircraft",
-        "model",
-        "output",
-        "inputs",
-        "target",
-        "isolate",
-        "bound",
-        "bound_fraction",
-        "speed",
-        "deflection_deg",
-        "t_end",
-        "dt",
-    ],
+    keys: crate::vehicle::file::fields_of::<BlendSpec>,
     children: &[],
 };
 

@@ -361,12 +361,12 @@ pub struct PaperFlutter {
 }
 
 const PAPER_FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
-    keys: &["branch", "speed", "frequency_hz", "source"],
+    keys: crate::vehicle::file::fields_of::<PaperFlutter>,
     children: &[],
 };
 /// Key schema of `[flutter]` (for the study file's unknown-key check).
 pub(crate) const FLUTTER_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
-    keys: &["from", "to", "step", "unit", "method", "paper"],
+    keys: crate::vehicle::file::fields_of::<FlutterSpec>,
     children: &[("paper", &PAPER_FLUTTER_KEYS)],
 };
 

@@ -93,7 +93,7 @@ impl Default for ResultsOptions {
 }
 
 const RESULTS_KEYS: Section = Section {
-    keys: &["histories", "branches"],
+    keys: crate::vehicle::file::fields_of::<ResultsOptions>,
     children: &[],
 };
 
@@ -141,34 +141,19 @@ pub struct PaperDerivative {
 }
 
 const PAPER_POLE: Section = Section {
-    keys: &["model", "mode", "wn", "zeta", "source"],
+    keys: crate::vehicle::file::fields_of::<PaperPole>,
     children: &[],
 };
 const PAPER_DERIV: Section = Section {
-    keys: &["model", "name", "value", "source"],
+    keys: crate::vehicle::file::fields_of::<PaperDerivative>,
     children: &[],
 };
 const ANALYZE: Section = Section {
-    keys: &["models", "speed", "paper", "paper_derivatives"],
+    keys: crate::vehicle::file::fields_of::<AnalyzeSpec>,
     children: &[("paper", &PAPER_POLE), ("paper_derivatives", &PAPER_DERIV)],
 };
 const STUDY: Section = Section {
-    keys: &[
-        "name",
-        "title",
-        "description",
-        "aircraft",
-        "analyze",
-        "flutter",
-        "sensitivity",
-        "residues",
-        "optimize",
-        "transfer",
-        "response",
-        "trim",
-        "blend",
-        "results",
-    ],
+    keys: crate::vehicle::file::fields_of::<Study>,
     children: &[
         ("results", &RESULTS_KEYS),
         ("analyze", &ANALYZE),

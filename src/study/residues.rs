@@ -133,11 +133,11 @@ pub struct PaperResidue {
 }
 
 const PAPER_RESIDUE_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
-    keys: &["mode", "input", "magnitude", "source"],
+    keys: crate::vehicle::file::fields_of::<PaperResidue>,
     children: &[],
 };
 pub(crate) const RESIDUES_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
-    keys: &["aircraft", "model", "output", "inputs", "speed", "paper"],
+    keys: crate::vehicle::file::fields_of::<ResiduesSpec>,
     children: &[("paper", &PAPER_RESIDUE_KEYS)],
 };
 

@@ -48,19 +48,7 @@ fn one_ms() -> f64 {
 }
 
 pub(crate) const RESPONSE_KEYS: crate::vehicle::file::Section = crate::vehicle::file::Section {
-    keys: &[
-        "name",
-        "title",
-        "aircraft",
-        "input",
-        "outputs",
-        "models",
-        "deflection_deg",
-        "t_end",
-        "dt",
-        "speed",
-        "bode",
-    ],
+    keys: crate::vehicle::file::fields_of::<ResponseSection>,
     children: &[],
 };
 

@@ -221,16 +221,14 @@ fn compare(doc: &AnalyzeDoc, spec: &AnalyzeSpec) -> Vec<Comparison> {
         else {
             continue;
         };
-        let value = match p.name.as_str() {
-            "CL_alpha" => Some(d.CL_alpha),
-            "CL_q" => Some(d.CL_q),
-            "CM_alpha" => Some(d.CM_alpha),
-            "CM_q" => Some(d.CM_q),
-            other => other
+        let value = match d.rigid(&p.name) {
+            Some(x) => Some(x),
+            None => p
+                .name
                 .strip_prefix("CL_")
                 .and_then(|c| d.controls.iter().find(|x| x.name == c).map(|x| x.CL))
                 .or_else(|| {
-                    other
+                    p.name
                         .strip_prefix("CM_")
                         .and_then(|c| d.controls.iter().find(|x| x.name == c).map(|x| x.CM))
                 }),

@@ -35,7 +35,7 @@ fn ten() -> usize {
 }
 
 pub(crate) const SENSITIVITY_KEYS: Section = Section {
-    keys: &["model", "of", "top", "range"],
+    keys: crate::vehicle::file::fields_of::<SensitivitySpec>,
     children: &[],
 };
 

@@ -27,9 +27,7 @@ pub struct TransferSpec {
 }
 
 pub(crate) const TRANSFER_KEYS: Section = Section {
-    keys: &[
-        "model", "output", "input", "speed", "paper", "source", "note",
-    ],
+    keys: crate::vehicle::file::fields_of::<TransferSpec>,
     children: &[],
 };
 

@@ -35,7 +35,7 @@ fn sea_rigid() -> Vec<String> {
 }
 
 pub(crate) const TRIM_KEYS: Section = Section {
-    keys: &["speeds", "points", "models", "loading_speed"],
+    keys: crate::vehicle::file::fields_of::<TrimSpec>,
     children: &[],
 };
 

@@ -9,10 +9,11 @@
 //!    build a [`Vehicle<f64>`].
 
 use super::atmosphere::{H_MAX, H_MIN};
-use super::file_geometry::{FileGeometry, FileShape};
+use super::feedback::FileFeedback;
+use super::file_geometry::{FileFlap, FileGeometry, FilePanels, FileSection, FileShape};
 use super::geometry::DerivativeSource;
 pub(crate) use super::parse::{
-    check_keys, deserialize_tree, nearest, parse_tree, read_text, Section,
+    check_keys, deserialize_tree, fields_of, nearest, parse_tree, read_text, Section,
 };
 use super::units::{RateConvention, Units};
 use super::{Air, Control, Flight, MassProps, MassSpec, Mode, Reference, Rigid, Vehicle};
@@ -78,7 +79,7 @@ struct FileVehicle {
     modes: Vec<FileMode>,
     geometry: Option<FileGeometry>,
     #[serde(default)]
-    feedback: Vec<super::feedback::FileFeedback>,
+    feedback: Vec<FileFeedback>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -105,144 +106,116 @@ struct FileFlight {
     density: Option<f64>,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(non_snake_case)]
-struct FileRigid {
-    CL_alpha: Option<f64>,
-    CL_q: Option<f64>,
-    CM_alpha: Option<f64>,
-    CM_q: Option<f64>,
-    #[serde(default)]
-    CD_0: f64,
-    #[serde(default)]
-    CD_alpha: f64,
-    #[serde(default)]
-    CD_q: f64,
-    #[serde(default)]
-    CL_0: f64,
-    #[serde(default)]
-    CM_0: f64,
+/// The serde type of a coefficient in the file: a number for the rows a
+/// file must always give (serde reports them missing), else optional.
+macro_rules! file_type {
+    (Required) => {
+        f64
+    };
+    ($other:ident) => {
+        Option<f64>
+    };
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(non_snake_case)]
-struct FileControl {
-    name: String,
-    description: Option<String>,
-    CL: Option<f64>,
-    CD: Option<f64>,
-    CM: Option<f64>,
-    min_deg: Option<f64>,
-    max_deg: Option<f64>,
+macro_rules! file_rigid {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        /// `[rigid]`: the rows of [`names::RIGID`](super::names::RIGID).
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(non_snake_case)]
+        struct FileRigid {
+            $($key: file_type!($presence),)*
+        }
+    };
 }
+super::names::rigid_table!(file_rigid);
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(non_snake_case)]
-struct FileMode {
-    name: Option<String>,
-    #[allow(dead_code)]
-    description: Option<String>,
-    frequency_hz: f64,
-    damping: f64,
-    generalized_mass: f64,
-    CL_eta: Option<f64>,
-    CL_etadot: Option<f64>,
-    CM_eta: Option<f64>,
-    CM_etadot: Option<f64>,
-    CQ_alpha: Option<f64>,
-    CQ_q: Option<f64>,
-    #[serde(default)]
-    CQ_0: f64,
-    CQ_eta: Option<Vec<f64>>,
-    CQ_etadot: Option<Vec<f64>>,
-    CQ_delta: Option<Vec<f64>>,
-    pitch_slope: Option<f64>,
-    shape: Option<FileShape>,
+macro_rules! file_control {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        /// `[[controls]]`: name, description, the rows of
+        /// [`names::CONTROL`](super::names::CONTROL), deflection limits.
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(non_snake_case)]
+        struct FileControl {
+            name: String,
+            description: Option<String>,
+            $($key: file_type!($presence),)*
+            min_deg: Option<f64>,
+            max_deg: Option<f64>,
+        }
+    };
 }
+super::names::control_table!(file_control);
+
+macro_rules! file_mode {
+    (
+        [$(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?]
+        [$(($afield:ident, $akey:ident, $over:ident, $aunit:ident, $apresence:ident, $areach:ident, $adoc:literal)),* $(,)?]
+    ) => {
+        /// `[[modes]]`: name, description, the rows of
+        /// [`names::MODE`](super::names::MODE) and
+        /// [`names::MODE_ARRAYS`](super::names::MODE_ARRAYS), pitch slope, shape.
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(non_snake_case)]
+        struct FileMode {
+            name: Option<String>,
+            #[allow(dead_code)]
+            description: Option<String>,
+            $($key: file_type!($presence),)*
+            $($akey: Option<Vec<f64>>,)*
+            pitch_slope: Option<f64>,
+            shape: Option<FileShape>,
+        }
+    };
+}
+super::names::mode_table!(file_mode);
 
 // ---- key schema (for unknown-key hints) ------------------------------------
 
 const REFERENCE: Section = Section {
-    keys: &["area", "chord", "span"],
+    keys: fields_of::<FileReference>,
     children: &[],
 };
 const MASS: Section = Section {
-    keys: &["weight", "mass", "iyy"],
+    keys: fields_of::<FileMass>,
     children: &[],
 };
 const FLIGHT: Section = Section {
-    keys: &["speed", "altitude", "density"],
+    keys: fields_of::<FileFlight>,
     children: &[],
 };
 const RIGID: Section = Section {
-    keys: &[
-        "CL_alpha", "CL_q", "CM_alpha", "CM_q", "CD_0", "CD_alpha", "CD_q", "CL_0", "CM_0",
-    ],
+    keys: fields_of::<FileRigid>,
     children: &[],
 };
 const CONTROL: Section = Section {
-    keys: &[
-        "name",
-        "description",
-        "CL",
-        "CD",
-        "CM",
-        "min_deg",
-        "max_deg",
-    ],
+    keys: fields_of::<FileControl>,
     children: &[],
 };
 const MODE: Section = Section {
-    keys: &[
-        "name",
-        "description",
-        "frequency_hz",
-        "damping",
-        "generalized_mass",
-        "CL_eta",
-        "CL_etadot",
-        "CM_eta",
-        "CM_etadot",
-        "CQ_alpha",
-        "CQ_q",
-        "CQ_0",
-        "CQ_eta",
-        "CQ_etadot",
-        "CQ_delta",
-        "pitch_slope",
-        "shape",
-    ],
+    keys: fields_of::<FileMode>,
     children: &[("shape", &SHAPE)],
 };
 const SHAPE: Section = Section {
-    keys: &["y", "x_axis", "plunge", "twist"],
+    keys: fields_of::<FileShape>,
     children: &[],
 };
 const STATION: Section = Section {
-    keys: &["y", "x_le", "chord"],
+    keys: fields_of::<FileSection>,
     children: &[],
 };
 const PANELS: Section = Section {
-    keys: &["spanwise", "chordwise"],
+    keys: fields_of::<FilePanels>,
     children: &[],
 };
 const FLAP: Section = Section {
-    keys: &["control", "y_in", "y_out", "chord_fraction", "chord"],
+    keys: fields_of::<FileFlap>,
     children: &[],
 };
 const GEOMETRY: Section = Section {
-    keys: &[
-        "method",
-        "derivatives",
-        "x_ref",
-        "mach",
-        "sections",
-        "panels",
-        "flaps",
-    ],
+    keys: fields_of::<FileGeometry>,
     children: &[
         ("sections", &STATION),
         ("panels", &PANELS),
@@ -250,24 +223,11 @@ const GEOMETRY: Section = Section {
     ],
 };
 const FEEDBACK: Section = Section {
-    keys: &["output", "controls", "blend", "gain"],
+    keys: fields_of::<FileFeedback>,
     children: &[],
 };
 pub(crate) const VEHICLE: Section = Section {
-    keys: &[
-        "name",
-        "description",
-        "units",
-        "elastic_rates",
-        "reference",
-        "mass",
-        "flight",
-        "rigid",
-        "controls",
-        "modes",
-        "geometry",
-        "feedback",
-    ],
+    keys: fields_of::<FileVehicle>,
     children: &[
         ("feedback", &FEEDBACK),
         ("reference", &REFERENCE),

@@ -11,6 +11,7 @@ pub mod feedback;
 pub mod file;
 mod file_geometry;
 pub mod geometry;
+pub mod names;
 mod param_path;
 mod parse;
 pub mod plausible;
@@ -69,69 +70,139 @@ pub struct Flight<T> {
     pub air: Air<T>,
 }
 
-/// Rigid non-dimensional stability derivatives, per rad; rate derivatives
-/// per `q cbar / 2V` (paper Table 1).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Rigid<T> {
-    pub cl_alpha: T,
-    pub cl_q: T,
-    pub cm_alpha: T,
-    pub cm_q: T,
-    pub cd_0: T,
-    pub cd_alpha: T,
-    pub cd_q: T,
-    /// Lift coefficient at `alpha = 0`, zero deflections and `eta = 0`
-    /// (absolute; trim only: the linear models are perturbation models).
-    pub cl_0: T,
-    /// Pitching-moment coefficient at `alpha = 0`, zero deflections and `eta = 0`.
-    pub cm_0: T,
-}
+macro_rules! rigid_struct {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        /// Rigid non-dimensional stability derivatives, per rad; rate
+        /// derivatives per `q cbar / 2V` (paper Table 1). The fields are the
+        /// rows of [`names::RIGID`].
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Rigid<T> {
+            $(#[doc = concat!("`", stringify!($key), "`: ", $doc, ".")] pub $field: T,)*
+        }
 
-/// One (symmetric) control input: derivatives per rad of deflection.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Control<T> {
-    pub name: String,
-    pub description: Option<String>,
-    pub cl: T,
-    pub cd: T,
-    pub cm: T,
-    /// Deflection limits in degrees (trim and blending; not registry
-    /// parameters: they are bounds, not model inputs).
-    pub min_deg: f64,
-    pub max_deg: f64,
+        impl<T> Rigid<T> {
+            /// The coefficients in the order of [`names::RIGID`].
+            pub fn coefficients(&self) -> Vec<&T> {
+                vec![$(&self.$field),*]
+            }
+
+            /// Map every coefficient with its registry path, in table order.
+            fn map_fields<U>(&self, f: &mut impl FnMut(ParamPath, &T) -> U) -> Rigid<U> {
+                Rigid {
+                    $($field: f(ParamPath::Field(concat!("rigid.", stringify!($key))), &self.$field),)*
+                }
+            }
+        }
+    };
 }
+names::rigid_table!(rigid_struct);
+
+macro_rules! control_struct {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        /// One (symmetric) control input: derivatives per rad of deflection
+        /// (the rows of [`names::CONTROL`]).
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Control<T> {
+            pub name: String,
+            pub description: Option<String>,
+            $(#[doc = concat!("`", stringify!($key), "`: ", $doc, ".")] pub $field: T,)*
+            /// Deflection limits in degrees (trim and blending; not registry
+            /// parameters: they are bounds, not model inputs).
+            pub min_deg: f64,
+            pub max_deg: f64,
+        }
+
+        impl<T> Control<T> {
+            /// The coefficients in the order of [`names::CONTROL`].
+            pub fn coefficients(&self) -> Vec<&T> {
+                vec![$(&self.$field),*]
+            }
+
+            /// Map every coefficient of control `j` with its registry path.
+            fn map_fields<U>(&self, j: usize, f: &mut impl FnMut(ParamPath, &T) -> U) -> Control<U> {
+                Control {
+                    name: self.name.clone(),
+                    description: self.description.clone(),
+                    $($field: f(ParamPath::Control(j, stringify!($key)), &self.$field),)*
+                    min_deg: self.min_deg,
+                    max_deg: self.max_deg,
+                }
+            }
+        }
+    };
+}
+names::control_table!(control_struct);
 
 /// Default deflection limits, deg (README "Aircraft file").
 pub const DEFAULT_MIN_DEG: f64 = -20.0;
 pub const DEFAULT_MAX_DEG: f64 = 20.0;
 
-/// One elastic mode with its aeroelastic derivatives (paper Table 1, Table C).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Mode<T> {
-    pub name: String,
-    pub frequency_hz: T,
-    pub damping: T,
-    pub generalized_mass: T,
-    pub cl_eta: T,
-    pub cl_etadot: T,
-    pub cm_eta: T,
-    pub cm_etadot: T,
-    pub cq_alpha: T,
-    pub cq_q: T,
-    /// Generalized force coefficient at `alpha = 0`, zero deflections and
-    /// `eta = 0` (absolute; trim only).
-    pub cq_0: T,
-    /// `CQ_{i,eta_j}` over modes j.
-    pub cq_eta: Vec<T>,
-    /// `CQ_{i,etadot_j}` over modes j.
-    pub cq_etadot: Vec<T>,
-    /// `CQ_{i,delta_j}` over controls j.
-    pub cq_delta: Vec<T>,
-    /// Pitch rotation of the mode at the centerbody sensor, rad per unit eta.
-    pub pitch_slope: Option<T>,
-    /// Mode shape along the reference axis (for the aero layer).
-    pub shape: Option<ModeShape<T>>,
+macro_rules! mode_struct {
+    (
+        [$(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?]
+        [$(($afield:ident, $akey:ident, $over:ident, $aunit:ident, $apresence:ident, $areach:ident, $adoc:literal)),* $(,)?]
+    ) => {
+        /// One elastic mode with its aeroelastic derivatives (paper Table 1,
+        /// Table C): the rows of [`names::MODE`] and [`names::MODE_ARRAYS`].
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Mode<T> {
+            pub name: String,
+            $(#[doc = concat!("`", stringify!($key), "`: ", $doc, ".")] pub $field: T,)*
+            $(#[doc = concat!("`", stringify!($akey), "[j]`: ", $adoc, ".")] pub $afield: Vec<T>,)*
+            /// Pitch rotation of the mode at the centerbody sensor, rad per unit eta.
+            pub pitch_slope: Option<T>,
+            /// Mode shape along the reference axis (for the aero layer).
+            pub shape: Option<ModeShape<T>>,
+        }
+
+        impl<T: Clone> Mode<T> {
+            /// The scalar coefficients in the order of [`names::MODE`].
+            pub fn coefficients(&self) -> Vec<&T> {
+                vec![$(&self.$field),*]
+            }
+
+            /// The array coefficients in the order of [`names::MODE_ARRAYS`].
+            pub fn arrays(&self) -> Vec<&[T]> {
+                vec![$(&self.$afield[..]),*]
+            }
+
+            /// Map every coefficient of mode `i` with its registry path, in
+            /// table order, then the pitch slope and the shape.
+            fn map_fields<U>(&self, i: usize, f: &mut impl FnMut(ParamPath, &T) -> U) -> Mode<U> {
+                Mode {
+                    name: self.name.clone(),
+                    $($field: f(ParamPath::Mode(i, stringify!($key)), &self.$field),)*
+                    $($afield: self
+                        .$afield
+                        .iter()
+                        .enumerate()
+                        .map(|(j, x)| f(ParamPath::ModeEntry(i, stringify!($akey), j), x))
+                        .collect(),)*
+                    pitch_slope: self
+                        .pitch_slope
+                        .as_ref()
+                        .map(|p| f(ParamPath::Mode(i, "pitch_slope"), p)),
+                    shape: self.shape.as_ref().map(|sh| {
+                        let mut arr = |field: &'static str, v: &[T]| -> Vec<U> {
+                            v.iter()
+                                .enumerate()
+                                .map(|(k, x)| f(ParamPath::Shape(i, field, k), x))
+                                .collect()
+                        };
+                        ModeShape {
+                            y: sh.y.clone(),
+                            x_axis: arr("x_axis", &sh.x_axis),
+                            plunge: arr("plunge", &sh.plunge),
+                            twist: arr("twist", &sh.twist),
+                            pitch_from_shape: sh.pitch_from_shape,
+                        }
+                    }),
+                }
+            }
+        }
+    };
 }
+names::mode_table!(mode_struct);
 
 /// A flexible aircraft described by non-dimensional stability and
 /// aeroelastic derivatives.
@@ -164,7 +235,7 @@ impl<T: Clone> Vehicle<T> {
     /// [`ParamPath`] (the registry walk of [`Vehicle::map_named`] without
     /// formatting the names: what dual seeding uses).
     pub fn map_fields<U>(&self, f: &mut impl FnMut(ParamPath, &T) -> U) -> Vehicle<U> {
-        use ParamPath::{Control as C, Field as F, Mode as M, ModeEntry as E};
+        use ParamPath::Field as F;
         let r = &self.reference;
         let reference = Reference {
             area: f(F("reference.area"), &r.area),
@@ -185,92 +256,18 @@ impl<T: Clone> Vehicle<T> {
                 Air::Density(d) => Air::Density(f(F("flight.density"), d)),
             },
         };
-        let g = &self.rigid;
-        let rigid = Rigid {
-            cl_alpha: f(F("rigid.CL_alpha"), &g.cl_alpha),
-            cl_q: f(F("rigid.CL_q"), &g.cl_q),
-            cm_alpha: f(F("rigid.CM_alpha"), &g.cm_alpha),
-            cm_q: f(F("rigid.CM_q"), &g.cm_q),
-            cd_0: f(F("rigid.CD_0"), &g.cd_0),
-            cd_alpha: f(F("rigid.CD_alpha"), &g.cd_alpha),
-            cd_q: f(F("rigid.CD_q"), &g.cd_q),
-            cl_0: f(F("rigid.CL_0"), &g.cl_0),
-            cm_0: f(F("rigid.CM_0"), &g.cm_0),
-        };
+        let rigid = self.rigid.map_fields(f);
         let controls = self
             .controls
             .iter()
             .enumerate()
-            .map(|(j, c)| Control {
-                name: c.name.clone(),
-                description: c.description.clone(),
-                cl: f(C(j, "CL"), &c.cl),
-                cd: f(C(j, "CD"), &c.cd),
-                cm: f(C(j, "CM"), &c.cm),
-                min_deg: c.min_deg,
-                max_deg: c.max_deg,
-            })
+            .map(|(j, c)| c.map_fields(j, f))
             .collect();
         let modes = self
             .modes
             .iter()
             .enumerate()
-            .map(|(i, m)| {
-                let mut s = |field: &'static str, v: &T| f(M(i, field), v);
-                let frequency_hz = s("frequency_hz", &m.frequency_hz);
-                let damping = s("damping", &m.damping);
-                let generalized_mass = s("generalized_mass", &m.generalized_mass);
-                let cl_eta = s("CL_eta", &m.cl_eta);
-                let cl_etadot = s("CL_etadot", &m.cl_etadot);
-                let cm_eta = s("CM_eta", &m.cm_eta);
-                let cm_etadot = s("CM_etadot", &m.cm_etadot);
-                let cq_alpha = s("CQ_alpha", &m.cq_alpha);
-                let cq_q = s("CQ_q", &m.cq_q);
-                let cq_0 = s("CQ_0", &m.cq_0);
-                let mut arr = |field: &'static str, v: &[T]| -> Vec<U> {
-                    v.iter()
-                        .enumerate()
-                        .map(|(j, x)| f(E(i, field, j), x))
-                        .collect()
-                };
-                let cq_eta = arr("CQ_eta", &m.cq_eta);
-                let cq_etadot = arr("CQ_etadot", &m.cq_etadot);
-                let cq_delta = arr("CQ_delta", &m.cq_delta);
-                let pitch_slope = m.pitch_slope.as_ref().map(|p| f(M(i, "pitch_slope"), p));
-                let shape = m.shape.as_ref().map(|sh| {
-                    let mut arr = |field: &'static str, v: &[T]| -> Vec<U> {
-                        v.iter()
-                            .enumerate()
-                            .map(|(k, x)| f(ParamPath::Shape(i, field, k), x))
-                            .collect()
-                    };
-                    ModeShape {
-                        y: sh.y.clone(),
-                        x_axis: arr("x_axis", &sh.x_axis),
-                        plunge: arr("plunge", &sh.plunge),
-                        twist: arr("twist", &sh.twist),
-                        pitch_from_shape: sh.pitch_from_shape,
-                    }
-                });
-                Mode {
-                    name: m.name.clone(),
-                    frequency_hz,
-                    damping,
-                    generalized_mass,
-                    cl_eta,
-                    cl_etadot,
-                    cm_eta,
-                    cm_etadot,
-                    cq_alpha,
-                    cq_q,
-                    cq_0,
-                    cq_eta,
-                    cq_etadot,
-                    cq_delta,
-                    pitch_slope,
-                    shape,
-                }
-            })
+            .map(|(i, m)| m.map_fields(i, f))
             .collect();
         let geometry = self.geometry.as_ref().map(|g| Geometry {
             method: g.method,
@@ -403,7 +400,7 @@ impl Vehicle<f64> {
             }
             let name = path.name();
             out.push(Param {
-                unit: param_unit(&name, units, self.elastic_rates),
+                unit: names::unit_of(path.field(), units, self.elastic_rates),
                 name,
                 value: *v,
             });
@@ -507,39 +504,12 @@ impl<T: Scalar> Vehicle<T> {
     }
 }
 
-/// The unit of a registry parameter, from its name.
+/// The unit of a registry parameter, from its dotted name (the unit of
+/// its last component: [`names::unit_of`]).
 pub fn param_unit(name: &str, units: Units, rates: RateConvention) -> String {
     let field = name.rsplit('.').next().unwrap_or(name);
     let field = field.split('[').next().unwrap_or(field);
-    let rate_unit = || match rates {
-        RateConvention::PerV => "per (rate/V)".to_string(),
-        RateConvention::PerQhat => "per (rate cbar/2V)".to_string(),
-    };
-    match field {
-        "area" => units.area().into(),
-        "chord" | "span" | "altitude" | "y" | "x_le" | "x_ref" | "y_in" | "y_out" | "x_axis" => {
-            units.length().into()
-        }
-        "plunge" => format!("{} per unit eta", units.length()),
-        "twist" => "rad per unit eta".into(),
-        "chord_fraction" | "mach" => "-".into(),
-        "weight" => units.force().into(),
-        "mass" => units.mass().into(),
-        "iyy" | "generalized_mass" => units.inertia().into(),
-        "speed" => units.speed().into(),
-        "density" => units.density().into(),
-        "frequency_hz" => "Hz".into(),
-        "damping" => "-".into(),
-        "CL_q" | "CM_q" | "CD_q" => "per (q cbar/2V)".into(),
-        "CL_etadot" | "CM_etadot" | "CQ_etadot" | "CQ_q" => rate_unit(),
-        "pitch_slope" => "rad per unit eta".into(),
-        "CL" | "CD" | "CM" | "CQ_delta" | "CL_alpha" | "CM_alpha" | "CD_alpha" | "CQ_alpha" => {
-            "per rad".into()
-        }
-        "CL_eta" | "CM_eta" | "CQ_eta" => "per unit eta".into(),
-        "gain" => "rad per unit of the output".into(),
-        _ => "-".into(),
-    }
+    names::unit_of(field, units, rates)
 }
 
 #[cfg(test)]

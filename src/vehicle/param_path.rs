@@ -101,6 +101,23 @@ impl ParamPath {
         s
     }
 
+    /// The last component of the dotted name (`CL_etadot` of
+    /// `modes[1].CL_etadot`, `iyy` of `mass.iyy`, `CQ_eta` of
+    /// `modes[0].CQ_eta[2]`).
+    pub fn field(&self) -> &'static str {
+        match *self {
+            ParamPath::Field(f) => f.rsplit('.').next().unwrap_or(f),
+            ParamPath::Control(_, f)
+            | ParamPath::Mode(_, f)
+            | ParamPath::ModeEntry(_, f, _)
+            | ParamPath::Section(_, f)
+            | ParamPath::Flap(_, f)
+            | ParamPath::Shape(_, f, _)
+            | ParamPath::Feedback(_, f)
+            | ParamPath::FeedbackEntry(_, f, _) => f,
+        }
+    }
+
     /// Whether the parameter belongs to the planform or the lattice (the
     /// sections, the Mach number): what the influence matrix depends on.
     pub fn is_planform(&self) -> bool {
@@ -177,19 +194,17 @@ impl DerivedMask {
             return false;
         }
         let flap = |j: usize| self.flap_control.get(j).copied().unwrap_or(false);
+        // the table rows the aero layer derives ([`Presence::Table`]); those
+        // of a control, or over the controls, only for a flap's control
+        let table = || {
+            super::names::coefficient(path)
+                .is_some_and(|c| c.presence == super::names::Presence::Table)
+        };
         match path {
-            Field(f) => matches!(
-                f,
-                "rigid.CL_alpha" | "rigid.CL_q" | "rigid.CM_alpha" | "rigid.CM_q"
-            ),
             Control(j, _) => flap(j),
-            Mode(i, f) => match f {
-                "pitch_slope" => self.pitch_from_shape.get(i).copied().unwrap_or(false),
-                "CL_eta" | "CL_etadot" | "CM_eta" | "CM_etadot" | "CQ_alpha" | "CQ_q" => true,
-                _ => false,
-            },
-            ModeEntry(_, "CQ_eta" | "CQ_etadot", _) => true,
-            ModeEntry(_, "CQ_delta", j) => flap(j),
+            Mode(i, "pitch_slope") => self.pitch_from_shape.get(i).copied().unwrap_or(false),
+            ModeEntry(_, _, j) if super::names::over_controls(path) => table() && flap(j),
+            Field(_) | Mode(..) | ModeEntry(..) => table(),
             _ => false,
         }
     }

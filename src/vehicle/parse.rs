@@ -6,11 +6,59 @@
 use super::file::{FileFormat, InputError};
 use std::path::Path;
 
-/// A section of the schema: its valid keys and, for keys that hold a table
-/// or an array of tables, the schema of that child.
+/// A section of the schema: its valid keys (the field names of its serde
+/// struct, [`fields_of`]: the struct is the one place they are written)
+/// and, for keys that hold a table or an array of tables, the schema of
+/// that child.
 pub(crate) struct Section {
-    pub keys: &'static [&'static str],
+    pub keys: fn() -> &'static [&'static str],
     pub children: &'static [(&'static str, &'static Section)],
+}
+
+/// The field names of a serde struct, as its derived `Deserialize` declares
+/// them (what `deny_unknown_fields` accepts): read by asking the struct to
+/// deserialize itself from a deserializer that records the names it is
+/// given and stops.
+pub(crate) fn fields_of<T: serde::de::DeserializeOwned>() -> &'static [&'static str] {
+    use serde::de::{Error as _, Visitor};
+    #[derive(Debug)]
+    struct Stop;
+    impl std::fmt::Display for Stop {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("field names recorded")
+        }
+    }
+    impl std::error::Error for Stop {}
+    impl serde::de::Error for Stop {
+        fn custom<M: std::fmt::Display>(_: M) -> Self {
+            Stop
+        }
+    }
+    struct Names<'a>(&'a mut &'static [&'static str]);
+    impl<'de> serde::Deserializer<'de> for Names<'_> {
+        type Error = Stop;
+        fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value, Stop> {
+            Err(Stop::custom(""))
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _: &'static str,
+            fields: &'static [&'static str],
+            _: V,
+        ) -> Result<V::Value, Stop> {
+            *self.0 = fields;
+            Err(Stop)
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string
+            bytes byte_buf option unit unit_struct newtype_struct seq tuple
+            tuple_struct map enum identifier ignored_any
+        }
+    }
+    let mut fields: &'static [&'static str] = &[];
+    // always `Err(Stop)`: the names are what we came for
+    let _ = T::deserialize(Names(&mut fields));
+    fields
 }
 
 /// Nearest valid key for a hint, if one is close enough: at most a third
@@ -86,10 +134,11 @@ pub(crate) fn check_keys(
         } else {
             format!("{prefix}.{shown}")
         };
-        if !section.keys.contains(&key.as_str()) {
-            let hint = match nearest(key, section.keys) {
+        let keys = (section.keys)();
+        if !keys.contains(&key.as_str()) {
+            let hint = match nearest(key, keys) {
                 Some(n) => format!(" (did you mean `{n}`?)"),
-                None => format!("; valid keys here: {}", section.keys.join(", ")),
+                None => format!("; valid keys here: {}", keys.join(", ")),
             };
             return Err(InputError::UnknownKey {
                 file: file.to_string(),

@@ -31,7 +31,7 @@
 
 use super::atmosphere::{isa_si, H_MAX, H_MIN, R_AIR};
 use super::units::RateConvention;
-use super::{Air, Vehicle};
+use super::{names, Air, Vehicle};
 use crate::fmt::sig;
 
 /// Largest magnitude of a (normalized) non-dimensional derivative.
@@ -215,23 +215,27 @@ pub fn check(v: &Vehicle<f64>) -> Result<(), (String, String)> {
                 ),
             );
         }
-        let mut entries: Vec<(String, f64, f64)> = vec![
-            ("CL_eta".into(), m.cl_eta, k[i]),
-            ("CM_eta".into(), m.cm_eta, k[i]),
-            ("CL_etadot".into(), m.cl_etadot, k[i] * rate),
-            ("CM_etadot".into(), m.cm_etadot, k[i] * rate),
-            ("CQ_alpha".into(), m.cq_alpha, k[i]),
-            ("CQ_q".into(), m.cq_q, k[i] * rate),
-            ("CQ_0".into(), m.cq_0, k[i]),
-        ];
-        for (j, x) in m.cq_eta.iter().enumerate() {
-            entries.push((format!("CQ_eta[{j}]"), *x, k[i] * k[j]));
+        // every aerodynamic row of the table of names, scaled by its unit
+        let scale = |c: &names::Coefficient, j: usize| {
+            let mut f = k[i];
+            if c.over == Some(names::Over::Modes) {
+                f *= k[j];
+            }
+            if c.unit == names::Unit::ElasticRate {
+                f *= rate;
+            }
+            f
+        };
+        let mut entries: Vec<(String, f64, f64)> = Vec::new();
+        for (c, x) in names::MODE.iter().zip(m.coefficients()) {
+            if c.presence != names::Presence::Required {
+                entries.push((c.key.into(), *x, scale(c, 0)));
+            }
         }
-        for (j, x) in m.cq_etadot.iter().enumerate() {
-            entries.push((format!("CQ_etadot[{j}]"), *x, k[i] * k[j] * rate));
-        }
-        for (j, x) in m.cq_delta.iter().enumerate() {
-            entries.push((format!("CQ_delta[{j}]"), *x, k[i]));
+        for (c, xs) in names::MODE_ARRAYS.iter().zip(m.arrays()) {
+            for (j, x) in xs.iter().enumerate() {
+                entries.push((format!("{}[{j}]", c.key), *x, scale(c, j)));
+            }
         }
         if let Some(p) = m.pitch_slope {
             entries.push(("pitch_slope".into(), p, k[i]));
@@ -247,11 +251,7 @@ pub fn check(v: &Vehicle<f64>) -> Result<(), (String, String)> {
                          normalization",
                         sig(x, 3),
                         sig(x * f, 3),
-                        if field.contains('[') && !field.starts_with("CQ_delta") {
-                            "s"
-                        } else {
-                            ""
-                        },
+                        if plural(&field) { "s" } else { "" },
                         sig(m.generalized_mass, 3),
                         v.units.inertia()
                     ),
@@ -260,4 +260,12 @@ pub fn check(v: &Vehicle<f64>) -> Result<(), (String, String)> {
         }
     }
     Ok(())
+}
+
+/// Whether a modal field scales with two modes (an array over the modes).
+fn plural(field: &str) -> bool {
+    let key = field.split('[').next().unwrap_or(field);
+    names::MODE_ARRAYS
+        .iter()
+        .any(|c| c.key == key && c.over == Some(names::Over::Modes))
 }

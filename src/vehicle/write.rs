@@ -2,7 +2,7 @@
 //! --write` produces, a complete file with tables (and the geometry, with
 //! `derivatives = "tables"`).
 
-use super::{Air, FlapChord, MassSpec, Vehicle};
+use super::{names, Air, FlapChord, MassSpec, Vehicle};
 use std::fmt::Write;
 
 fn list(v: &[f64]) -> String {
@@ -46,44 +46,35 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
             v.flight.speed
         ),
     };
-    let g = &v.rigid;
-    let _ = writeln!(
-        s,
-        "[rigid]\nCL_alpha = {:?}\nCL_q = {:?}\nCM_alpha = {:?}\nCM_q = {:?}\nCD_0 = {:?}\nCD_alpha = {:?}\nCD_q = {:?}\nCL_0 = {:?}\nCM_0 = {:?}\n",
-        g.cl_alpha, g.cl_q, g.cm_alpha, g.cm_q, g.cd_0, g.cd_alpha, g.cd_q, g.cl_0, g.cm_0
-    );
+    let _ = writeln!(s, "[rigid]");
+    for (c, x) in names::RIGID.iter().zip(v.rigid.coefficients()) {
+        let _ = writeln!(s, "{} = {x:?}", c.key);
+    }
+    let _ = writeln!(s);
     for c in &v.controls {
         let _ = writeln!(s, "[[controls]]\nname = {}", q(&c.name));
         if let Some(d) = &c.description {
             let _ = writeln!(s, "description = {}", q(d));
         }
-        let _ = writeln!(
-            s,
-            "CL = {:?}\nCD = {:?}\nCM = {:?}\nmin_deg = {:?}\nmax_deg = {:?}\n",
-            c.cl, c.cd, c.cm, c.min_deg, c.max_deg
-        );
+        for (c, x) in names::CONTROL.iter().zip(c.coefficients()) {
+            let _ = writeln!(s, "{} = {x:?}", c.key);
+        }
+        let _ = writeln!(s, "min_deg = {:?}\nmax_deg = {:?}\n", c.min_deg, c.max_deg);
     }
     for m in &v.modes {
-        let _ = writeln!(
-            s,
-            "[[modes]]\nname = {}\nfrequency_hz = {:?}\ndamping = {:?}\ngeneralized_mass = {:?}\n\
-             CL_eta = {:?}\nCL_etadot = {:?}\nCM_eta = {:?}\nCM_etadot = {:?}\nCQ_alpha = {:?}\nCQ_q = {:?}\nCQ_0 = {:?}\n\
-             CQ_eta = {}\nCQ_etadot = {}\nCQ_delta = {}",
-            q(&m.name),
-            m.frequency_hz,
-            m.damping,
-            m.generalized_mass,
-            m.cl_eta,
-            m.cl_etadot,
-            m.cm_eta,
-            m.cm_etadot,
-            m.cq_alpha,
-            m.cq_q,
-            m.cq_0,
-            list(&m.cq_eta),
-            list(&m.cq_etadot),
-            list(&m.cq_delta)
-        );
+        let _ = writeln!(s, "[[modes]]\nname = {}", q(&m.name));
+        for (c, x) in names::MODE.iter().zip(m.coefficients()) {
+            let _ = writeln!(s, "{} = {x:?}", c.key);
+        }
+        for (k, (c, x)) in names::MODE_ARRAYS.iter().zip(m.arrays()).enumerate() {
+            let end = if k + 1 == names::MODE_ARRAYS.len() {
+                ""
+            } else {
+                "\n"
+            };
+            let _ = write!(s, "{} = {}{end}", c.key, list(x));
+        }
+        let _ = writeln!(s);
         if let Some(p) = m.pitch_slope {
             let _ = writeln!(s, "pitch_slope = {p:?}");
         }

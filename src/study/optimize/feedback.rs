@@ -47,14 +47,7 @@ pub struct FeedbackSpec {
 }
 
 pub(crate) const FEEDBACK_KEYS: Section = Section {
-    keys: &[
-        "loop",
-        "flutter_range",
-        "margins",
-        "frequencies",
-        "schedule",
-        "band",
-    ],
+    keys: crate::vehicle::file::fields_of::<FeedbackSpec>,
     children: &[],
 };
 

@@ -107,40 +107,28 @@ pub struct ResidualSpec {
 }
 
 const VARIABLE_KEYS: Section = Section {
-    keys: &["param", "start", "lower", "upper", "scale"],
+    keys: crate::vehicle::file::fields_of::<VariableSpec>,
     children: &[],
 };
 const OBJECTIVE_KEYS: Section = Section {
-    keys: &["minimize", "maximize"],
+    keys: crate::vehicle::file::fields_of::<ObjectiveSpec>,
     children: &[],
 };
 const CONSTRAINT_KEYS: Section = Section {
-    keys: &["output", "range", "lower", "upper", "at"],
+    keys: crate::vehicle::file::fields_of::<ConstraintSpec>,
     children: &[],
 };
 const LINEAR_KEYS: Section = Section {
-    keys: &["terms", "lower", "upper"],
+    keys: crate::vehicle::file::fields_of::<LinearSpec>,
     children: &[],
 };
 const RESIDUAL_KEYS: Section = Section {
-    keys: &["output", "target", "sigma", "range", "at", "source"],
+    keys: crate::vehicle::file::fields_of::<ResidualSpec>,
     children: &[],
 };
 /// Key schema of `[optimize]` (the study file's unknown-key check).
 pub(crate) const OPTIMIZE_KEYS: Section = Section {
-    keys: &[
-        "model",
-        "method",
-        "max_iterations",
-        "tolerance",
-        "hessian",
-        "variables",
-        "objective",
-        "constraints",
-        "linear",
-        "residuals",
-        "suppression",
-    ],
+    keys: crate::vehicle::file::fields_of::<OptimizeSpec>,
     children: &[
         ("suppression", &super::feedback::FEEDBACK_KEYS),
         ("variables", &VARIABLE_KEYS),

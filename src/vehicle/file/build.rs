@@ -2,6 +2,136 @@
 //! [`Vehicle<f64>`] with the record of which fields were given.
 
 use super::*;
+use crate::vehicle::names::{self, Presence};
+
+/// One coefficient from the file by its row's [`Presence`]: given (recorded
+/// in `given`), derived from the geometry (0 until derived), 0 by default,
+/// or missing.
+fn take(
+    given: &mut Vec<String>,
+    path: String,
+    x: impl Into<Option<f64>>,
+    presence: Presence,
+    derived: bool,
+    missing: impl FnOnce(&str) -> InputError,
+) -> Result<f64, InputError> {
+    match (x.into(), presence) {
+        (Some(v), _) => {
+            given.push(path);
+            Ok(v)
+        }
+        (None, Presence::Table) if derived => Ok(0.0),
+        (None, Presence::Zero) => Ok(0.0),
+        (None, _) => Err(missing(&path)),
+    }
+}
+
+/// `[rigid]` from the file, row by row ([`names::RIGID`]).
+macro_rules! build_rigid {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        fn build_rigid(
+            r: FileRigid,
+            given: &mut Vec<String>,
+            derive: bool,
+            missing: &impl Fn(&str) -> InputError,
+        ) -> Result<Rigid<f64>, InputError> {
+            Ok(Rigid {
+                $($field: take(
+                    given,
+                    concat!("rigid.", stringify!($key)).into(),
+                    r.$key,
+                    Presence::$presence,
+                    derive,
+                    missing,
+                )?,)*
+            })
+        }
+    };
+}
+names::rigid_table!(build_rigid);
+
+/// The derivatives of control `j` ([`names::CONTROL`]); `flap`: derived
+/// from the geometry.
+macro_rules! control_coefficients {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        fn build_control(
+            c: FileControl,
+            j: usize,
+            (min_deg, max_deg): (f64, f64),
+            given: &mut Vec<String>,
+            flap: bool,
+            missing: &impl Fn(&str) -> InputError,
+        ) -> Result<Control<f64>, InputError> {
+            Ok(Control {
+                min_deg,
+                max_deg,
+                $($field: take(
+                    given,
+                    format!(concat!("controls[{}].", stringify!($key)), j),
+                    c.$key,
+                    Presence::$presence,
+                    flap,
+                    missing,
+                )?,)*
+                name: c.name,
+                description: c.description,
+            })
+        }
+    };
+}
+names::control_table!(control_coefficients);
+
+/// The scalar coefficients of mode `i` ([`names::MODE`]) and its arrays
+/// ([`names::MODE_ARRAYS`]) as they come from the file.
+macro_rules! mode_coefficients {
+    (
+        [$(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?]
+        [$(($afield:ident, $akey:ident, $over:ident, $aunit:ident, $apresence:ident, $areach:ident, $adoc:literal)),* $(,)?]
+    ) => {
+        /// A mode's coefficients with its arrays still to be checked.
+        struct ModeValues {
+            $($field: f64,)*
+            arrays: Vec<(&'static str, Option<Vec<f64>>)>,
+        }
+        fn mode_values(
+            m: &mut FileMode,
+            i: usize,
+            given: &mut Vec<String>,
+            derive: bool,
+            missing: &impl Fn(&str) -> InputError,
+        ) -> Result<ModeValues, InputError> {
+            Ok(ModeValues {
+                $($field: take(
+                    given,
+                    format!(concat!("modes[{}].", stringify!($key)), i),
+                    m.$key,
+                    Presence::$presence,
+                    derive,
+                    missing,
+                )?,)*
+                arrays: vec![$((stringify!($akey), m.$akey.take()),)*],
+            })
+        }
+        fn build_mode(
+            name: String,
+            c: ModeValues,
+            mut arrays: Vec<Vec<f64>>,
+            pitch_slope: Option<f64>,
+            shape: Option<crate::vehicle::ModeShape<f64>>,
+        ) -> Mode<f64> {
+            // one array per row, in table order
+            let mut arrays = arrays.drain(..);
+            Mode {
+                name,
+                $($field: c.$field,)*
+                $($afield: arrays.next().unwrap_or_default(),)*
+                pitch_slope,
+                shape,
+            }
+        }
+    };
+}
+names::mode_table!(mode_coefficients);
 
 pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
     let err = |path: &str, message: String| InputError::Field {
@@ -75,20 +205,7 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
         " (or a [geometry] section to derive it from)"
     };
     let mut given: Vec<String> = Vec::new();
-    let need = |given: &mut Vec<String>,
-                path: String,
-                x: Option<f64>,
-                derived: bool|
-     -> Result<f64, InputError> {
-        match x {
-            Some(v) => {
-                given.push(path);
-                Ok(v)
-            }
-            None if derived => Ok(0.0),
-            None => Err(err(&path, format!("missing (required{why})"))),
-        }
-    };
+    let missing = |path: &str| err(path, format!("missing (required{why})"));
     let flap_controls: Vec<String> = raw
         .geometry
         .as_ref()
@@ -98,21 +215,14 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
     for (j, c) in raw.controls.into_iter().enumerate() {
         let flap = derive && flap_controls.contains(&c.name);
         let (min_deg, max_deg) = deflection_limits(&err, j, c.min_deg, c.max_deg)?;
-        controls.push(Control {
-            min_deg,
-            max_deg,
-            cl: need(&mut given, format!("controls[{j}].CL"), c.CL, flap)?,
-            cm: need(&mut given, format!("controls[{j}].CM"), c.CM, flap)?,
-            cd: match c.CD {
-                Some(v) => {
-                    given.push(format!("controls[{j}].CD"));
-                    v
-                }
-                None => 0.0,
-            },
-            name: c.name,
-            description: c.description,
-        });
+        controls.push(build_control(
+            c,
+            j,
+            (min_deg, max_deg),
+            &mut given,
+            flap,
+            &missing,
+        )?);
     }
     if let Some(n) = &raw.name {
         check_label(n, false).map_err(|m| err("name", m))?;
@@ -188,33 +298,23 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
         ));
     }
     let mut modes = Vec::with_capacity(n_modes);
-    for (i, m) in raw.modes.into_iter().enumerate() {
+    for (i, mut m) in raw.modes.into_iter().enumerate() {
         let p = |f: &str| format!("modes[{i}].{f}");
-        let cl_eta = need(&mut given, p("CL_eta"), m.CL_eta, derive)?;
-        let cl_etadot = need(&mut given, p("CL_etadot"), m.CL_etadot, derive)?;
-        let cm_eta = need(&mut given, p("CM_eta"), m.CM_eta, derive)?;
-        let cm_etadot = need(&mut given, p("CM_etadot"), m.CM_etadot, derive)?;
-        let cq_alpha = need(&mut given, p("CQ_alpha"), m.CQ_alpha, derive)?;
-        let cq_q = need(&mut given, p("CQ_q"), m.CQ_q, derive)?;
-        let mut arrays = Vec::with_capacity(3);
-        for (field, v, want, what, derived) in [
-            ("CQ_eta", m.CQ_eta, n_modes, "modes", derive),
-            ("CQ_etadot", m.CQ_etadot, n_modes, "modes", derive),
-            (
-                "CQ_delta",
-                m.CQ_delta,
-                n_controls,
-                "controls",
-                flap_of.iter().all(|f| *f),
-            ),
-        ] {
+        let mut values = mode_values(&mut m, i, &mut given, derive, &missing)?;
+        let mut arrays = Vec::with_capacity(values.arrays.len());
+        for (row, (field, v)) in std::mem::take(&mut values.arrays).into_iter().enumerate() {
+            let controls = names::MODE_ARRAYS[row].over == Some(names::Over::Controls);
+            let (want, derived, over) = match controls {
+                true => (n_controls, flap_of.iter().all(|f| *f), "controls"),
+                false => (n_modes, derive, "modes"),
+            };
             let v = match v {
                 Some(v) => {
                     given.extend((0..v.len()).map(|j| format!("modes[{i}].{field}[{j}]")));
                     v
                 }
                 None if derived => vec![0.0; want],
-                None if field == "CQ_delta" && !derive => Vec::new(),
+                None if controls && !derive => Vec::new(),
                 None => {
                     return Err(err(
                         &p(field),
@@ -225,14 +325,11 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
             if v.len() != want {
                 return Err(err(
                     &p(field),
-                    format!("expected {want} values (one per {what}), found {}", v.len()),
+                    format!("expected {want} values (one per {over}), found {}", v.len()),
                 ));
             }
             arrays.push(v);
         }
-        let cq_delta = arrays.pop().unwrap_or_default();
-        let cq_etadot = arrays.pop().unwrap_or_default();
-        let cq_eta = arrays.pop().unwrap_or_default();
         if derive && m.shape.is_none() {
             return Err(err(
                 &p("shape"),
@@ -250,37 +347,10 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
             ),
             (None, _) => None,
         };
-        modes.push(Mode {
-            name: m.name.unwrap_or_else(|| format!("mode {}", i + 1)),
-            frequency_hz: m.frequency_hz,
-            damping: m.damping,
-            generalized_mass: m.generalized_mass,
-            cl_eta,
-            cl_etadot,
-            cm_eta,
-            cm_etadot,
-            cq_alpha,
-            cq_q,
-            cq_0: m.CQ_0,
-            cq_eta,
-            cq_etadot,
-            cq_delta,
-            pitch_slope,
-            shape,
-        });
+        let name = m.name.unwrap_or_else(|| format!("mode {}", i + 1));
+        modes.push(build_mode(name, values, arrays, pitch_slope, shape));
     }
-    let r = raw.rigid;
-    let rigid = Rigid {
-        cl_alpha: need(&mut given, "rigid.CL_alpha".into(), r.CL_alpha, derive)?,
-        cl_q: need(&mut given, "rigid.CL_q".into(), r.CL_q, derive)?,
-        cm_alpha: need(&mut given, "rigid.CM_alpha".into(), r.CM_alpha, derive)?,
-        cm_q: need(&mut given, "rigid.CM_q".into(), r.CM_q, derive)?,
-        cd_0: r.CD_0,
-        cd_alpha: r.CD_alpha,
-        cd_q: r.CD_q,
-        cl_0: r.CL_0,
-        cm_0: r.CM_0,
-    };
+    let rigid = build_rigid(raw.rigid, &mut given, derive, &missing)?;
     let geometry = match (raw.geometry, source) {
         (Some(g), Some(s)) => Some(g.build(file, s)?),
         _ => None,
