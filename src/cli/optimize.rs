@@ -76,7 +76,12 @@ pub fn run(path: &Path, out: Option<PathBuf>, json: bool, resume: bool) -> Resul
     }
     let (mut results, report) = optimize_study(&s, options)?;
     if let Some(doc) = results.optimize.as_mut() {
-        doc.checkpoint = std::fs::read_to_string(&cp).ok();
+        doc.checkpoint = crate::vehicle::input::read_bounded(
+            &cp,
+            crate::vehicle::input::FILE_LIMIT,
+            "checkpoint files",
+        )
+        .ok();
     }
     study::write_outputs(&dir, &results, &report)?;
     if json {

@@ -36,8 +36,17 @@ pub fn response(args: ResponseArgs) -> Result<(), Error> {
     let history = match &input_csv {
         Some(p) => {
             let name = crate::fmt::printable(&p.display().to_string(), 200);
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Error::usage(format!("{name}: cannot read: {e}")))?;
+            let text = vehicle::input::read_bounded(
+                p,
+                vehicle::input::CSV_LIMIT,
+                "input histories (--input-csv)",
+            )
+            .map_err(|e| match e {
+                vehicle::input::ReadError::Io(e) => {
+                    Error::usage(format!("{name}: cannot read: {e}"))
+                }
+                other => Error::usage(format!("{name}: {other}")),
+            })?;
             Some(InputHistory::parse(&name, &text)?)
         }
         None => None,

@@ -44,11 +44,15 @@ impl JsonCheckpoint {
     pub fn read<S: DeserializeOwned, I: DeserializeOwned>(
         path: &Path,
     ) -> Result<Option<(S, I)>, String> {
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(format!("cannot read: {e}")),
-        };
+        if !path.exists() {
+            return Ok(None);
+        }
+        let text = crate::vehicle::input::read_bounded(
+            path,
+            crate::vehicle::input::FILE_LIMIT,
+            "checkpoint files",
+        )
+        .map_err(|e| e.to_string())?;
         let v: In<S, I> =
             serde_json::from_str(&text).map_err(|e| format!("not a valid checkpoint: {e}"))?;
         Ok(Some((v.solver, v.state)))

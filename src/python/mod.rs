@@ -69,7 +69,12 @@ impl Aircraft {
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| {
+        let text = crate::vehicle::input::read_bounded(
+            &path,
+            crate::vehicle::input::FILE_LIMIT,
+            "aircraft and study files",
+        )
+        .map_err(|e| {
             py_err(
                 py,
                 &ServeError::new(

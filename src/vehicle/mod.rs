@@ -11,6 +11,7 @@ pub mod feedback;
 pub mod file;
 mod file_geometry;
 pub mod geometry;
+pub mod input;
 pub mod names;
 mod param_path;
 mod parse;

@@ -406,10 +406,18 @@ pub(crate) fn deserialize_tree<D: serde::de::DeserializeOwned>(
     })
 }
 
-/// Read a text file; the error names it.
+/// Read an aircraft or study file through the bounded reader
+/// ([`super::input::read_bounded`], [`super::input::FILE_LIMIT`]); the
+/// error names it.
 pub(crate) fn read_text(path: &Path) -> Result<String, InputError> {
-    std::fs::read_to_string(path).map_err(|e| InputError::Io {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })
+    super::input::read_bounded(path, super::input::FILE_LIMIT, "aircraft and study files").map_err(
+        |e| InputError::Io {
+            file: crate::fmt::printable(&path.display().to_string(), 200),
+            message: match e {
+                // the Io message says "cannot read the file" itself
+                super::input::ReadError::Io(m) => m,
+                other => other.to_string(),
+            },
+        },
+    )
 }

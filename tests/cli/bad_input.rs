@@ -244,3 +244,44 @@ fn json_file_with_the_same_schema_gives_the_same_result() {
         "{e}"
     );
 }
+
+/// Special files are refused before they are opened (a named pipe would
+/// block the reader, `/dev/zero` never ends), and the error names the path
+/// and what it is; a file over the size limit is refused with the limit.
+#[cfg(unix)]
+#[test]
+fn special_and_oversized_files_are_refused_naming_the_path() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bad_input_special");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("pipe.toml");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let (code, err) = analyze(&fifo, &[]);
+        assert_eq!(code, 1, "{err}");
+        assert!(
+            err.contains("pipe.toml") && err.contains("a named pipe"),
+            "{err}"
+        );
+    }
+    let (code, err) = analyze(&PathBuf::from("/dev/zero"), &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("/dev/zero") && err.contains("a device"),
+        "{err}"
+    );
+    let (code, err) = analyze(&dir, &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("a directory"), "{err}");
+    // 64 MiB + 1 byte of comment: refused by the bound, not parsed
+    let big = dir.join("big.toml");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(flexdyn::vehicle::input::FILE_LIMIT + 1).unwrap();
+    let (code, err) = analyze(&big, &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("big.toml") && err.contains("64 MiB limit"),
+        "{err}"
+    );
+    std::fs::remove_file(&big).unwrap();
+}
