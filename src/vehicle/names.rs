@@ -350,3 +350,45 @@ mod tests {
         );
     }
 }
+
+/// The coefficient tables as Markdown, one table per section, for the
+/// aircraft-file reference (`docs/aircraft-file.md` holds this text between
+/// its `coefficient-tables` markers, and a test keeps the two equal).
+/// Units are those of `units = "us"` with `elastic_rates = "per_V"`.
+pub fn markdown_tables() -> String {
+    let mut s = String::new();
+    for (section, table) in [
+        ("`[rigid]`", RIGID),
+        ("`[[controls]]`", CONTROL),
+        ("`[[modes]]`", MODE),
+        ("`[[modes]]` arrays", MODE_ARRAYS),
+    ] {
+        s.push_str(&format!(
+            "\n{section}\n\n| key | unit | in the file | reaches | meaning |\n|---|---|---|---|---|\n"
+        ));
+        for c in table {
+            let key = match c.over {
+                Some(Over::Modes) => format!("`{}` (one per mode)", c.key),
+                Some(Over::Controls) => format!("`{}` (one per control)", c.key),
+                None => format!("`{}`", c.key),
+            };
+            let presence = match c.presence {
+                Presence::Required => "required",
+                Presence::Table => "required unless derived from `[geometry]`",
+                Presence::Zero => "optional, 0",
+            };
+            let reach = match c.reach {
+                Reach::A => "A",
+                Reach::B => "B",
+                Reach::C => "C",
+                Reach::Trim => "trim only",
+            };
+            s.push_str(&format!(
+                "| {key} | {} | {presence} | {reach} | {} |\n",
+                c.unit.name(Units::Us, RateConvention::PerV),
+                c.doc
+            ));
+        }
+    }
+    s
+}

@@ -428,3 +428,34 @@ fn doc_aircraft_files_parse() {
     }
     assert!(parsed >= 2, "only {parsed} aircraft files found");
 }
+
+/// The aircraft-file reference's coefficient tables are the table of names
+/// (`flexdyn::vehicle::names`), rendered: a coefficient added to the source
+/// without the documentation (or the reverse) fails here. With
+/// `FLEXDYN_BLESS=1` the test rewrites the section instead.
+#[test]
+fn aircraft_file_reference_lists_the_table_of_names() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/aircraft-file.md");
+    let doc = std::fs::read_to_string(&path).expect("docs/aircraft-file.md");
+    let (open, close) = ("<!-- coefficient-tables -->", "<!-- /coefficient-tables -->");
+    let start = doc.find(open).expect("opening marker") + open.len();
+    let end = doc.find(close).expect("closing marker");
+    let want = format!("\n{}\n", flexdyn::vehicle::names::markdown_tables().trim());
+    if std::env::var_os("FLEXDYN_BLESS").is_some() {
+        let text = format!("{}{want}{}", &doc[..start], &doc[end..]);
+        std::fs::write(&path, text).expect("write docs/aircraft-file.md");
+        return;
+    }
+    assert_eq!(
+        &doc[start..end],
+        want,
+        "docs/aircraft-file.md: the coefficient tables differ from the table of names \
+         (run with FLEXDYN_BLESS=1 to rewrite them)"
+    );
+    for c in flexdyn::vehicle::names::RIGID
+        .iter()
+        .chain(flexdyn::vehicle::names::MODE)
+    {
+        assert!(doc[start..end].contains(&format!("`{}`", c.key)), "{}", c.key);
+    }
+}
