@@ -103,6 +103,22 @@ impl ModelKind {
     }
 }
 
+/// Parses the names [`ModelKind::parse`] accepts (case-insensitive), with a
+/// typed error naming the valid kinds.
+impl std::str::FromStr for ModelKind {
+    type Err = ModelError;
+    fn from_str(s: &str) -> Result<Self, ModelError> {
+        ModelKind::parse(s).ok_or_else(|| ModelError::UnknownKind(crate::fmt::printable(s, 40)))
+    }
+}
+
+/// Prints the canonical name (`rigid`, `elastic`, `sea`).
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A linear time-invariant model `x' = A x + B u`, `y = C x + D u`
 /// (paper Eqs. 18-19) with named states, inputs and outputs, and the flight
 /// condition it was built at.
@@ -150,5 +166,22 @@ impl<T: Scalar> StateSpace<T> {
             speed: self.speed.re(),
             density: self.density.re(),
         }
+    }
+}
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    #[test]
+    fn model_kinds_parse_and_print_their_names() {
+        for k in ModelKind::ALL {
+            assert_eq!(k.to_string().parse::<ModelKind>(), Ok(k));
+            assert_eq!(k.name().to_uppercase().parse::<ModelKind>(), Ok(k));
+        }
+        assert_eq!("full".parse::<ModelKind>(), Ok(ModelKind::Elastic));
+        let e = "all".parse::<ModelKind>().unwrap_err();
+        assert_eq!(e, ModelError::UnknownKind("all".into()));
+        assert!(e.to_string().contains("expected rigid, elastic or sea"));
     }
 }
