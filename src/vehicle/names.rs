@@ -319,38 +319,6 @@ pub fn keys(table: &[Coefficient]) -> impl Iterator<Item = &'static str> + '_ {
     table.iter().map(|c| c.key)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_key_is_declared_once_in_all_tables() {
-        let all: Vec<&str> = [RIGID, CONTROL, MODE, MODE_ARRAYS]
-            .into_iter()
-            .flatten()
-            .map(|c| c.key)
-            .collect();
-        for (k, key) in all.iter().enumerate() {
-            assert!(!all[..k].contains(key), "{key} declared twice");
-        }
-    }
-
-    #[test]
-    fn paths_find_their_rows() {
-        assert_eq!(
-            coefficient(ParamPath::Field("rigid.CM_q")).map(|c| c.unit),
-            Some(Unit::PerQhat)
-        );
-        assert_eq!(row(ParamPath::Mode(3, "CQ_q")), Some(8));
-        assert_eq!(row(ParamPath::ModeEntry(0, "CQ_delta", 2)), Some(2));
-        assert!(coefficient(ParamPath::Field("mass.iyy")).is_none());
-        assert_eq!(
-            unit_of("CL_etadot", Units::Us, RateConvention::PerQhat),
-            "per (rate cbar/2V)"
-        );
-    }
-}
-
 /// The coefficient tables as Markdown, one table per section, for the
 /// aircraft-file reference (`docs/aircraft-file.md` holds this text between
 /// its `coefficient-tables` markers, and a test keeps the two equal).
@@ -391,4 +359,36 @@ pub fn markdown_tables() -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_is_declared_once_in_all_tables() {
+        let all: Vec<&str> = [RIGID, CONTROL, MODE, MODE_ARRAYS]
+            .into_iter()
+            .flatten()
+            .map(|c| c.key)
+            .collect();
+        for (k, key) in all.iter().enumerate() {
+            assert!(!all[..k].contains(key), "{key} declared twice");
+        }
+    }
+
+    #[test]
+    fn paths_find_their_rows() {
+        assert_eq!(
+            coefficient(ParamPath::Field("rigid.CM_q")).map(|c| c.unit),
+            Some(Unit::PerQhat)
+        );
+        assert_eq!(row(ParamPath::Mode(3, "CQ_q")), Some(8));
+        assert_eq!(row(ParamPath::ModeEntry(0, "CQ_delta", 2)), Some(2));
+        assert!(coefficient(ParamPath::Field("mass.iyy")).is_none());
+        assert_eq!(
+            unit_of("CL_etadot", Units::Us, RateConvention::PerQhat),
+            "per (rate cbar/2V)"
+        );
+    }
 }
