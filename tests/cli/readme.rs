@@ -437,7 +437,10 @@ fn doc_aircraft_files_parse() {
 fn aircraft_file_reference_lists_the_table_of_names() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/aircraft-file.md");
     let doc = std::fs::read_to_string(&path).expect("docs/aircraft-file.md");
-    let (open, close) = ("<!-- coefficient-tables -->", "<!-- /coefficient-tables -->");
+    let (open, close) = (
+        "<!-- coefficient-tables -->",
+        "<!-- /coefficient-tables -->",
+    );
     let start = doc.find(open).expect("opening marker") + open.len();
     let end = doc.find(close).expect("closing marker");
     let want = format!("\n{}\n", flexdyn::vehicle::names::markdown_tables().trim());
@@ -456,6 +459,10 @@ fn aircraft_file_reference_lists_the_table_of_names() {
         .iter()
         .chain(flexdyn::vehicle::names::MODE)
     {
-        assert!(doc[start..end].contains(&format!("`{}`", c.key)), "{}", c.key);
+        assert!(
+            doc[start..end].contains(&format!("`{}`", c.key)),
+            "{}",
+            c.key
+        );
     }
 }
