@@ -166,28 +166,17 @@ pub fn check(v: &Vehicle<f64>) -> Result<(), (String, String)> {
     let why =
         "per rad (or per q cbar/2V): thin-airfoil theory gives a lift slope of 2 pi per rad, \
                so a magnitude above 1000 is a unit or typing error";
-    let r = &v.rigid;
-    for (name, x) in [
-        ("rigid.CL_alpha", r.cl_alpha),
-        ("rigid.CL_q", r.cl_q),
-        ("rigid.CM_alpha", r.cm_alpha),
-        ("rigid.CM_q", r.cm_q),
-        ("rigid.CD_0", r.cd_0),
-        ("rigid.CD_alpha", r.cd_alpha),
-        ("rigid.CD_q", r.cd_q),
-        ("rigid.CL_0", r.cl_0),
-        ("rigid.CM_0", r.cm_0),
-    ] {
-        if big(x) {
-            return e(name, format!("{} {why}", sig(x, 3)));
+    for (name, x) in names::RIGID_PATHS.iter().zip(v.rigid.coefficients()) {
+        if big(*x) {
+            return e(name, format!("{} {why}", sig(*x, 3)));
         }
     }
     for (j, ctl) in v.controls.iter().enumerate() {
-        for (f, x) in [("CL", ctl.cl), ("CD", ctl.cd), ("CM", ctl.cm)] {
-            if big(x) {
+        for (c, x) in names::CONTROL.iter().zip(ctl.coefficients()) {
+            if big(*x) {
                 return e(
-                    &format!("controls[{j}].{f}"),
-                    format!("{} {why}", sig(x, 3)),
+                    &format!("controls[{j}].{}", c.key),
+                    format!("{} {why}", sig(*x, 3)),
                 );
             }
         }
