@@ -10,7 +10,7 @@ use num_dual::DualSVec64;
 use std::hint::black_box;
 
 fn geri() -> Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap()
+    flexdyn::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap()
 }
 
 fn bench(c: &mut Criterion) {

@@ -20,7 +20,7 @@ fn out(s: &str) -> Output {
 }
 
 fn bench(c: &mut Criterion) {
-    let geri = flexdyn::vehicle::load("studies/geri.toml").expect("Geri loads");
+    let geri = flexdyn::load("studies/geri.toml").expect("Geri loads");
     let spec = PlacementSpec {
         flaps: vec![3],
         model: ModelKind::Elastic,
@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     };
     let placement = placement_problem(geri, &spec).expect("valid problem");
 
-    let mut m2 = flexdyn::vehicle::load("studies/maewing2_feedback.toml").expect("loads");
+    let mut m2 = flexdyn::load("studies/maewing2_feedback.toml").expect("loads");
     m2.feedback[0].gain = 0.0;
     let mut d = Design::new(m2);
     d.add("feedback[0].gain", -0.012, 0.0, Some(0.01))

@@ -14,7 +14,7 @@ use flexdyn::model::ModelKind;
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2.toml"
     ))

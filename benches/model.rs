@@ -7,7 +7,7 @@ use flexdyn::model::{assemble, ModelKind};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let v = flexdyn::vehicle::load("studies/maewing2.toml").expect("mAEWing2 file");
+    let v = flexdyn::load("studies/maewing2.toml").expect("mAEWing2 file");
     c.bench_function("maewing2 elastic: assemble", |b| {
         b.iter(|| assemble(black_box(&v), ModelKind::Elastic).expect("model"))
     });

@@ -7,7 +7,7 @@ use flexdyn::model::{assemble, ModelKind};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let v = flexdyn::vehicle::load("studies/maewing2_calibrated.toml").expect("file");
+    let v = flexdyn::load("studies/maewing2_calibrated.toml").expect("file");
     let m = assemble(&v, ModelKind::Elastic).expect("model");
     let flaps: Vec<String> = (2..=5).map(|k| format!("delta_{k}")).collect();
     c.bench_function("maewing2 residues: 5 modes x 4 flaps (incl. eigen)", |b| {

@@ -17,8 +17,8 @@ fn speeds(a: f64, b: f64) -> Vec<f64> {
 }
 
 fn bench(c: &mut Criterion) {
-    let geri = flexdyn::vehicle::load("studies/geri.toml").expect("file");
-    let m2 = flexdyn::vehicle::load("studies/maewing2.toml").expect("file");
+    let geri = flexdyn::load("studies/geri.toml").expect("file");
+    let m2 = flexdyn::load("studies/maewing2.toml").expect("file");
     c.bench_function(
         "geri trim schedule: 6 speeds, SEA + rigid comparison, incl. aero layer",
         |b| {
@@ -52,7 +52,7 @@ fn bench(c: &mut Criterion) {
 
 fn blend(c: &mut Criterion) {
     use flexdyn::trim::blend::{optimal_blend, BlendData};
-    let v = flexdyn::vehicle::load("studies/maewing2_calibrated.toml").expect("file");
+    let v = flexdyn::load("studies/maewing2_calibrated.toml").expect("file");
     let m = flexdyn::model::assemble(&v, ModelKind::Elastic).expect("model");
     let flaps: Vec<String> = (2..=5).map(|k| format!("delta_{k}")).collect();
     c.bench_function(

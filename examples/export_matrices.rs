@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "flexdyn-matrices.json".into());
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2.toml"
     ))?;

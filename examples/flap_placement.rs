@@ -38,7 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .nth(1)
         .unwrap_or_else(|| "target/flap_placement".into());
     std::fs::create_dir_all(&dir)?;
-    let v = flexdyn::vehicle::load("studies/geri.toml")?;
+    let v = flexdyn::load("studies/geri.toml")?;
     let cases = [
         Case {
             key: "pitch",

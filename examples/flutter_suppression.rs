@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .nth(1)
         .unwrap_or_else(|| "target/flutter_suppression".into());
     std::fs::create_dir_all(&dir)?;
-    let mut v = flexdyn::vehicle::load("studies/maewing2_feedback.toml")?;
+    let mut v = flexdyn::load("studies/maewing2_feedback.toml")?;
     v.feedback[0].gain = 0.0;
     v.feedback[0].blend = vec![1.0, 1.0];
     let kt = parse_speed("1kt", v.units)?;

@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Ok(args.get(k).map(|s| s.parse()).transpose()?.unwrap_or(d))
     };
     let (from, to, step) = (num(1, 30.0)?, num(2, 160.0)?, num(3, 0.5)?);
-    let v = flexdyn::vehicle::load(file)?;
+    let v = flexdyn::load(file)?;
     let kt = v.units.speed_per_kt();
     let mut opts = SweepOptions::new(from * kt, to * kt, step * kt);
     opts.tol = 1e-7 * kt; // as `flexdyn flutter`

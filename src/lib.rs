@@ -9,7 +9,7 @@
 //!
 //! ```
 //! use flexdyn::model::{assemble, ModelKind};
-//! let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+//! let v = flexdyn::load("studies/maewing1.toml")?;
 //! let elastic = assemble(&v, ModelKind::Elastic)?;
 //! let modal = flexdyn::analysis::modes(&elastic)?;
 //! let sp = modal.pole("short_period").expect("identified");
@@ -25,6 +25,7 @@ pub mod evaluate;
 pub mod finite;
 pub mod fmt;
 pub mod linalg;
+pub mod loader;
 pub mod model;
 pub mod optimize;
 #[cfg(feature = "python")]
@@ -41,5 +42,6 @@ pub mod trim;
 pub mod vehicle;
 
 pub use error::Error;
+pub use loader::{load, parse};
 pub use scalar::Scalar;
 pub use vehicle::Vehicle;

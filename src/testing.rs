@@ -4,7 +4,7 @@
 //! [`random_aircraft_toml`] writes an aircraft file (the crate's own TOML
 //! schema) with mAEWing1's reference, mass, flight condition, rigid and
 //! control data (paper Tables 3 and 6) and `n` random elastic modes;
-//! [`random_aircraft`] parses it with [`crate::vehicle::parse`], so every
+//! [`random_aircraft`] parses it with [`crate::parse`], so every
 //! generated aircraft is also validated like a user's file, and the same text
 //! can be written to disk for the command line.
 //!
@@ -135,7 +135,7 @@ CD_q = 0.0
 
 /// The random aircraft of [`random_aircraft_toml`], parsed and validated.
 pub fn random_aircraft(n: usize, seed: u64) -> Result<Vehicle<f64>, InputError> {
-    crate::vehicle::parse(
+    crate::parse(
         &format!("random-{n}.toml"),
         &random_aircraft_toml(n, seed),
         Some(FileFormat::Toml),
@@ -171,7 +171,7 @@ pub fn shipped_aircraft() -> std::io::Result<Vec<(std::path::PathBuf, Vehicle<f6
     Ok(files
         .into_iter()
         .filter_map(|f| {
-            let v = crate::vehicle::load(&f).ok()?;
+            let v = crate::load(&f).ok()?;
             Some((f, v))
         })
         .collect())

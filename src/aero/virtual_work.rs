@@ -62,21 +62,7 @@ pub struct ShapeAtStrips<T> {
     pub axis_l: Vec<T>,
 }
 
-/// Piecewise-linear interpolation of `v` over the stations `ys` at `y`,
-/// constant beyond the ends.
-pub fn interpolate<T: Scalar>(ys: &[f64], v: &[T], y: &T) -> T {
-    let n = ys.len();
-    let yr = y.re();
-    if yr <= ys[0] {
-        return v[0].clone();
-    }
-    if yr >= ys[n - 1] {
-        return v[n - 1].clone();
-    }
-    let k = ys.windows(2).position(|w| yr <= w[1]).unwrap_or(n - 2);
-    let t = (y.clone() - ys[k]) / (ys[k + 1] - ys[k]);
-    v[k].clone() + (v[k + 1].clone() - v[k].clone()) * t
-}
+pub use crate::vehicle::geometry::interpolate;
 
 impl<T: Scalar> ShapeAtStrips<T> {
     /// Sample a shape at the strip stations `strip_y` (right half-wing);

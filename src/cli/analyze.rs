@@ -3,7 +3,6 @@
 
 use super::{emit, parse_speed, print_json};
 use crate::study::{self, AnalyzeDoc, Table};
-use crate::vehicle;
 use crate::Error;
 use std::path::{Path, PathBuf};
 
@@ -111,7 +110,7 @@ pub fn run(
     let (kinds, lenient) = study::parse_model_list(&super::split_list(model))?;
     let mut docs = Vec::new();
     for f in files {
-        let v = vehicle::load(f)?;
+        let v = crate::load(f)?;
         let s = speed.map(|s| parse_speed(s, &v)).transpose()?;
         let doc = study::analyze_models(&v, &kinds, lenient, |_| s)?;
         crate::finite::check("analyze", &doc, Some(&v))?;

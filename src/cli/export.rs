@@ -4,7 +4,6 @@
 
 use super::{emit, parse_kind, parse_speed};
 use crate::report::export::ExportDoc;
-use crate::vehicle;
 use crate::Error;
 use std::path::Path;
 
@@ -27,7 +26,7 @@ pub fn run(
     if let Some(p) = out {
         super::paths::file_output("--out", p)?;
     }
-    let v = vehicle::load(file)?;
+    let v = crate::load(file)?;
     let kind = parse_kind(model)?;
     let v = match speed.map(|s| parse_speed(s, &v)).transpose()? {
         Some(s) => v.at_speed(s),

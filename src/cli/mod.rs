@@ -4,7 +4,7 @@
 
 use crate::model::ModelKind;
 use crate::study;
-use crate::vehicle::{self, Vehicle};
+use crate::vehicle::Vehicle;
 use crate::Error;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -365,7 +365,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             out,
         } => export::run(&file, &model, speed.as_deref(), format, out.as_deref()),
         Command::Params { file, json, csv } => {
-            let v = vehicle::load(&file)?;
+            let v = crate::load(&file)?;
             if let Some(p) = &csv {
                 csv_out::write(p, &csv_out::params_csv(&v))?;
             }
@@ -414,7 +414,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             if let Some(dir) = &plot {
                 paths::dir_output("--plot", dir)?;
             }
-            let v = vehicle::load(&file)?;
+            let v = crate::load(&file)?;
             let unit = study::flutter::SpeedUnit::parse(&unit)?;
             let method = method.parse()?;
             let doc = flutter_with_progress(&v, (from, to, step), unit, method, !json)?;
@@ -445,7 +445,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             json,
             csv,
         } => {
-            let v = vehicle::load(&file)?;
+            let v = crate::load(&file)?;
             let kind = parse_kind(&model)?;
             let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
             let inputs = split_list(&inputs);

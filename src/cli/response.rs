@@ -32,7 +32,7 @@ pub fn response(args: ResponseArgs) -> Result<(), Error> {
             file_output(opt, p)?;
         }
     }
-    let v = vehicle::load(&file)?;
+    let v = crate::load(&file)?;
     let history = match &input_csv {
         Some(p) => {
             let name = crate::fmt::printable(&p.display().to_string(), 200);

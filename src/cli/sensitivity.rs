@@ -6,7 +6,7 @@ use crate::evaluate::sensitivity::{jacobian_with, OutputSensitivity};
 use crate::evaluate::SpeedRange;
 use crate::model::ModelKind;
 use crate::study;
-use crate::vehicle::{self, Vehicle};
+use crate::vehicle::Vehicle;
 use crate::Error;
 use std::path::PathBuf;
 
@@ -43,7 +43,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), Error> {
     if let Some(p) = &args.plot {
         super::paths::file_output("--plot", p)?;
     }
-    let v = vehicle::load(&args.file)?;
+    let v = crate::load(&args.file)?;
     let kind = parse_kind(&args.model)?;
     let outputs = split_list(&args.of);
     if outputs.is_empty() {

@@ -1,7 +1,7 @@
 //! `flexdyn tf`: one input-output transfer function per model.
 
 use super::{emit, parse_speed, print_json, split_list};
-use crate::{study, vehicle, Error};
+use crate::{study, Error};
 use std::path::Path;
 
 pub fn tf(
@@ -16,7 +16,7 @@ pub fn tf(
     if let Some(p) = csv {
         super::paths::file_output("--csv", p)?;
     }
-    let v = vehicle::load(file)?;
+    let v = crate::load(file)?;
     let (kinds, lenient) = study::parse_model_list(&split_list(model))?;
     let speed = speed.map(|s| parse_speed(&s, &v)).transpose()?;
     let veh = match speed {

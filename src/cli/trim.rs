@@ -2,11 +2,11 @@
 
 use super::{emit, print_json};
 use crate::model::ModelKind;
-use crate::{study, vehicle, Error};
+use crate::{study, Error};
 use std::path::Path;
 
 pub fn run(file: &Path, speeds: &str, points: usize, model: &str, json: bool) -> Result<(), Error> {
-    let v = vehicle::load(file)?;
+    let v = crate::load(file)?;
     let kind = match ModelKind::parse(model) {
         Some(k) => k,
         None => {

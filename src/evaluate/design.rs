@@ -267,7 +267,7 @@ mod tests {
     use super::*;
 
     fn maewing1() -> Vehicle<f64> {
-        crate::vehicle::load(concat!(
+        crate::load(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/studies/maewing1.toml"
         ))

@@ -5,7 +5,7 @@
 //! ```
 //! use flexdyn::evaluate::{evaluate, Design, Output, Request};
 //! use flexdyn::model::ModelKind;
-//! let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+//! let v = flexdyn::load("studies/maewing1.toml")?;
 //! let design = Design::with_variables(v, &["mass.iyy", "modes[0].frequency_hz"])?;
 //! let outputs = Output::parse_list("short_period.zeta, flutter.speed")?;
 //! let req = Request::new(ModelKind::Elastic, outputs).with_range("30kt..150kt", design.vehicle())?;

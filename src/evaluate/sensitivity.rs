@@ -114,7 +114,7 @@ fn design(v: &Vehicle<f64>, params: Option<&[String]>) -> Result<Design, Analysi
 /// ```
 /// use flexdyn::evaluate::sensitivity::jacobian;
 /// use flexdyn::model::ModelKind;
-/// let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+/// let v = flexdyn::load("studies/maewing1.toml")?;
 /// let j = jacobian(&v, ModelKind::Elastic, &["short_period.zeta".into()], Some(&["mass.iyy".into()]))?;
 /// // d zeta / d Iyy agrees with a central difference of two f64 analyses
 /// let zeta = |iyy: f64| -> f64 {
@@ -169,7 +169,7 @@ pub fn jacobian_with(
 /// ```
 /// use flexdyn::evaluate::sensitivity::{hessian, jacobian};
 /// use flexdyn::model::ModelKind;
-/// let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+/// let v = flexdyn::load("studies/maewing1.toml")?;
 /// let out = vec!["aeroelastic_1.zeta".to_string()];
 /// let ps = vec!["flight.speed".to_string(), "modes[0].frequency_hz".to_string()];
 /// let h = hessian(&v, ModelKind::Elastic, &out, &ps)?;

@@ -93,7 +93,7 @@ mod tests {
     /// (1e-12 of the largest entry).
     #[test]
     fn closed_loop_state_matrix_is_a_plus_bkc() {
-        let mut v = crate::vehicle::load(concat!(
+        let mut v = crate::load(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/studies/maewing2_calibrated.toml"
         ))

@@ -249,8 +249,7 @@ mod tests {
 
     #[test]
     fn geri_layout_constraints_hold_at_the_file_layout() {
-        let v = crate::vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml"))
-            .unwrap();
+        let v = crate::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap();
         let rules = FlapLayoutRules {
             min_size: 0.2,
             ..Default::default()

@@ -84,7 +84,7 @@ impl Aircraft {
                 ),
             )
         })?;
-        let vehicle = vehicle::parse(&file, &text, vehicle::file::format_of(&path))
+        let vehicle = crate::parse(&file, &text, vehicle::file::format_of(&path))
             .map_err(|e| py_err(py, &ServeError::input(&e, "path", false)))?;
         Ok(Aircraft {
             vehicle,
@@ -98,7 +98,7 @@ impl Aircraft {
     #[staticmethod]
     #[pyo3(signature = (text, name = "<string>"))]
     fn loads(py: Python<'_>, text: String, name: &str) -> PyResult<Self> {
-        let vehicle = vehicle::parse(name, &text, None)
+        let vehicle = crate::parse(name, &text, None)
             .map_err(|e| py_err(py, &ServeError::input(&e, "text", true)))?;
         Ok(Aircraft {
             vehicle,

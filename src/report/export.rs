@@ -393,7 +393,7 @@ mod tests {
 
     #[test]
     fn mat_file_holds_the_matrices_column_major() {
-        let v = crate::vehicle::load("studies/maewing1.toml").unwrap();
+        let v = crate::load("studies/maewing1.toml").unwrap();
         let m = crate::model::assemble(&v, ModelKind::Elastic).unwrap();
         let doc = ExportDoc::new(&v, &m);
         let bytes = doc.to_mat();
@@ -418,7 +418,7 @@ mod tests {
 
     #[test]
     fn json_and_csv_round_trip() {
-        let v = crate::vehicle::load("studies/maewing1.toml").unwrap();
+        let v = crate::load("studies/maewing1.toml").unwrap();
         let m = crate::model::assemble(&v, ModelKind::Sea).unwrap();
         let doc = ExportDoc::new(&v, &m);
         let back: ExportDoc = serde_json::from_str(&doc.to_json()).unwrap();

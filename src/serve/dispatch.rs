@@ -9,7 +9,7 @@ use super::protocol::{
 use super::session::{Session, Sessions};
 use crate::evaluate::{output_names, Derivatives};
 use crate::model::ModelKind;
-use crate::vehicle::{self, FileFormat, Vehicle};
+use crate::vehicle::{FileFormat, Vehicle};
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
@@ -158,7 +158,7 @@ impl Server {
     fn load(&mut self, req: LoadReq) -> Result<Body, ServeError> {
         let (vehicle, source) = match (req.aircraft, req.aircraft_doc) {
             (Some(path), None) => (
-                vehicle::load(&path).map_err(|e| ServeError::input(&e, "aircraft", false))?,
+                crate::load(&path).map_err(|e| ServeError::input(&e, "aircraft", false))?,
                 path,
             ),
             (None, Some(doc)) => {
@@ -176,7 +176,7 @@ impl Server {
                     }
                 };
                 (
-                    vehicle::parse("aircraft_doc", &text, format)
+                    crate::parse("aircraft_doc", &text, format)
                         .map_err(|e| ServeError::input(&e, "aircraft_doc", true))?,
                     "aircraft_doc".to_string(),
                 )

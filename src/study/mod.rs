@@ -214,7 +214,7 @@ pub(crate) fn section_vehicle<'a>(
     aircraft: Option<&Path>,
 ) -> Result<std::borrow::Cow<'a, Vehicle<f64>>, Error> {
     Ok(match aircraft {
-        Some(p) => std::borrow::Cow::Owned(crate::vehicle::load(study_dir.join(p))?),
+        Some(p) => std::borrow::Cow::Owned(crate::load(study_dir.join(p))?),
         None => std::borrow::Cow::Borrowed(v),
     })
 }
@@ -295,7 +295,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
         .parent()
         .unwrap_or(Path::new("."))
         .join(&study.aircraft);
-    let vehicle = crate::vehicle::load(&aircraft)?;
+    let vehicle = crate::load(&aircraft)?;
     if let Some(a) = &study.analyze {
         for (k, s) in &a.speed {
             if ModelKind::parse(k).is_none() {

@@ -118,7 +118,7 @@ mod tests {
 
     #[test]
     fn notes_come_from_the_study_only() {
-        let v = crate::vehicle::load("studies/maewing1.toml").unwrap();
+        let v = crate::load("studies/maewing1.toml").unwrap();
         let (_, md) = run(&v, &[spec(None)]).unwrap();
         // No aircraft-specific text from code (the mAEWing2 Iyy remark was).
         assert!(!md.contains("Iyy") && !md.contains("Schmidt"), "{md}");

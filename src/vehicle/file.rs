@@ -240,15 +240,6 @@ pub(crate) const VEHICLE: Section = Section {
     ],
 };
 
-/// Read and validate an aircraft file (TOML or JSON). With
-/// `geometry.derivatives = "geometry"` the derivative tables are derived
-/// from the geometry here ([`crate::aero::derive`]).
-pub fn load(path: impl AsRef<Path>) -> Result<Vehicle<f64>, InputError> {
-    let path = path.as_ref();
-    let text = read_text(path)?;
-    parse(&path.display().to_string(), &text, format_of(path))
-}
-
 /// The format a path's extension names, if any.
 pub fn format_of(path: &Path) -> Option<FileFormat> {
     match path.extension().and_then(|e| e.to_str()) {
@@ -256,31 +247,6 @@ pub fn format_of(path: &Path) -> Option<FileFormat> {
         Some(e) if e.eq_ignore_ascii_case("json") => Some(FileFormat::Json),
         _ => None,
     }
-}
-
-/// Parse and validate aircraft-file text; `file` names it in errors.
-pub fn parse(
-    file: &str,
-    text: &str,
-    format: Option<FileFormat>,
-) -> Result<Vehicle<f64>, InputError> {
-    let raw = parse_tabulated(file, text, format)?;
-    if !raw.vehicle.derives_from_geometry() {
-        return Ok(raw.vehicle);
-    }
-    // The layering exception: loading completes a geometry-only file with
-    // the aero layer's tables, so every consumer sees a complete vehicle.
-    let v = crate::aero::derive(&raw.vehicle).map_err(|e| InputError::Field {
-        file: file.into(),
-        path: e.path(),
-        message: e.to_string(),
-    })?;
-    validate(&v).map_err(|(path, message)| InputError::Field {
-        file: file.into(),
-        path,
-        message: format!("{message} (derived from the geometry)"),
-    })?;
-    Ok(v)
 }
 
 /// An aircraft file as written: the vehicle with the file's own tables

@@ -340,3 +340,19 @@ fn chord_at<T: crate::Scalar>(g: &Geometry<T>, y: f64) -> f64 {
     }
     s.last().map_or(0.0, |l| l.chord.re())
 }
+
+/// Piecewise-linear interpolation of `v` over the stations `ys` at `y`,
+/// constant beyond the ends (a mode shape's value at a station).
+pub fn interpolate<T: crate::Scalar>(ys: &[f64], v: &[T], y: &T) -> T {
+    let n = ys.len();
+    let yr = y.re();
+    if yr <= ys[0] {
+        return v[0].clone();
+    }
+    if yr >= ys[n - 1] {
+        return v[n - 1].clone();
+    }
+    let k = ys.windows(2).position(|w| yr <= w[1]).unwrap_or(n - 2);
+    let t = (y.clone() - ys[k]) / (ys[k + 1] - ys[k]);
+    v[k].clone() + (v[k + 1].clone() - v[k].clone()) * t
+}

@@ -20,7 +20,7 @@ pub mod units;
 pub mod write;
 
 pub use feedback::Feedback;
-pub use file::{load, parse, FileFormat, InputError};
+pub use file::{load_tabulated, parse_tabulated, FileFormat, InputError, Tabulated};
 pub use geometry::{
     AeroMethod, DerivativeSource, Flap, FlapChord, Geometry, ModeShape, Panels, Section,
 };
@@ -519,11 +519,12 @@ mod tests {
 
     #[test]
     fn paths_display_as_the_registry_names_in_registry_order() {
-        let v = load(concat!(
+        let v = load_tabulated(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/studies/maewing1.toml"
         ))
-        .unwrap();
+        .unwrap()
+        .vehicle;
         let names: Vec<String> = v.params().into_iter().map(|p| p.name).collect();
         let paths = v.param_paths();
         assert_eq!(names.len(), paths.len());

@@ -157,7 +157,7 @@ fn missing_file() {
 fn singular_residualization() {
     // One mode whose aerodynamic stiffness cancels its structural stiffness
     // exactly: Xi_11 - omega^2 = 0, so A_eta (Eq. 30) is singular.
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing1.toml"
     ))
@@ -232,13 +232,13 @@ fn json_file_with_the_same_schema_gives_the_same_result() {
     let table: toml::Table = toml::from_str(MAEWING1).unwrap();
     let json = serde_json::to_string(&table).unwrap();
     let p = tmp("maewing1.json", &json);
-    let a = flexdyn::vehicle::load(&p).unwrap();
-    let b = flexdyn::vehicle::parse("maewing1.toml", MAEWING1, None).unwrap();
+    let a = flexdyn::load(&p).unwrap();
+    let b = flexdyn::parse("maewing1.toml", MAEWING1, None).unwrap();
     assert_eq!(a, b);
     // and an unknown key in JSON is caught the same way
     let bad = json.replacen("\"iyy\"", "\"Iyy\"", 1);
     let p = tmp("bad.json", &bad);
-    let e = flexdyn::vehicle::load(&p).unwrap_err().to_string();
+    let e = flexdyn::load(&p).unwrap_err().to_string();
     assert!(
         e.contains("mass.Iyy") && e.contains("did you mean `iyy`"),
         "{e}"

@@ -212,7 +212,7 @@ fn zoom_window_only_when_real_roots_dominate() {
 
 #[test]
 fn maewing2_flutter_charts() {
-    let v = flexdyn::vehicle::load("studies/maewing2.toml").unwrap();
+    let v = flexdyn::load("studies/maewing2.toml").unwrap();
     let doc = flutter_doc(&v, 30.0, 160.0, 0.5, SpeedUnit::Kt, &mut |_, _| {}).unwrap();
     let dir = std::env::temp_dir().join(format!("flexdyn-charts-{}", std::process::id()));
     let written = doc.write_plots(&dir).unwrap();

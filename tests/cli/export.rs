@@ -63,7 +63,7 @@ fn python_with(module: &str) -> Option<String> {
 
 #[test]
 fn json_export_is_the_library_model() {
-    let v = flexdyn::vehicle::load("studies/maewing2.toml").unwrap();
+    let v = flexdyn::load("studies/maewing2.toml").unwrap();
     let m = assemble(&v.at_speed(100.0), ModelKind::Sea).unwrap();
     let doc = json(&flexdyn(&[
         "export",

@@ -20,7 +20,7 @@ const KS: &str = "ks_damping(zeta_min=0.005,rho=400,points=41)";
 
 /// The example's problem over `range`, solved by the library directly.
 fn library_optimum(range: &str) -> Vec<f64> {
-    let mut v = flexdyn::vehicle::load("studies/maewing2_feedback.toml").unwrap();
+    let mut v = flexdyn::load("studies/maewing2_feedback.toml").unwrap();
     v.feedback[0].gain = 0.0;
     v.feedback[0].blend = vec![1.0, 1.0];
     let mut d = Design::new(v);

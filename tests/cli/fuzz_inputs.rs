@@ -150,7 +150,7 @@ static ANALYZED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::ne
 /// a typed error.
 fn aircraft_case(base: &str, muts: &[Mutation]) -> Result<(), TestCaseError> {
     let text = apply(base, muts);
-    match flexdyn::vehicle::parse("fuzz.toml", &text, None) {
+    match flexdyn::parse("fuzz.toml", &text, None) {
         Err(e) => {
             prop_assert!(!e.to_string().is_empty());
             prop_assert!(!e.to_string().contains('\u{1b}'), "raw escape echoed: {e}");

@@ -25,7 +25,7 @@ fn value(doc: &OptimizeDoc, name: &str) -> f64 {
 
 /// The same problem built directly (as tests/optimize_design.rs does).
 fn direct_flutter_margin() -> Vec<f64> {
-    let v = flexdyn::vehicle::load("studies/maewing2.toml").unwrap();
+    let v = flexdyn::load("studies/maewing2.toml").unwrap();
     let units = v.units;
     let mut d = Design::new(v);
     d.add("modes[0].frequency_hz", 4.0, 10.0, Some(5.0))
@@ -77,7 +77,7 @@ fn flutter_margin_study_reaches_the_library_optimum() {
     let dir = tempdir("fm_final");
     let file = dir.join("final.toml");
     std::fs::write(&file, &doc.aircraft_toml).unwrap();
-    let v = flexdyn::vehicle::load(&file).unwrap();
+    let v = flexdyn::load(&file).unwrap();
     let kt = parse_speed("1kt", v.units).unwrap();
     let d = Design::new(v.clone());
     let req = Request::new(
@@ -111,7 +111,7 @@ fn sum_of_squares(slopes: &[f64]) -> f64 {
     let text = std::fs::read_to_string("studies/maewing2_calibration.toml").unwrap();
     let doc: toml::Table = toml::from_str(&text).unwrap();
     let res = doc["optimize"]["residuals"].as_array().unwrap();
-    let v = flexdyn::vehicle::load("studies/maewing2_calibrated.toml").unwrap();
+    let v = flexdyn::load("studies/maewing2_calibrated.toml").unwrap();
     let names = [
         "modes[0].pitch_slope",
         "modes[1].pitch_slope",
@@ -398,7 +398,7 @@ fn linear_and_multi_point_constraints_and_the_exact_hessian() {
         assert_eq!(doc.status, "converged", "{h}: {}", doc.message);
         docs.push(doc);
     }
-    let v = flexdyn::vehicle::load("studies/maewing2.toml").unwrap();
+    let v = flexdyn::load("studies/maewing2.toml").unwrap();
     for doc in &docs {
         let f1 = value(doc, "modes[0].frequency_hz");
         let iyy = value(doc, "mass.iyy");

@@ -15,7 +15,7 @@ use flexdyn::model::{assemble, ModelKind};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Poles of the fully elastic model, named by mode (paper Table 5: [13.94, 0.68]).
-    let v = flexdyn::vehicle::load("studies/maewing1.toml")?;
+    let v = flexdyn::load("studies/maewing1.toml")?;
     let modal = flexdyn::analysis::modes(&assemble(&v, ModelKind::Elastic)?)?;
     let sp = modal.pole("short_period").expect("identified");
     println!("short period: wn {:.2} rad/s, zeta {:.3}", sp.wn, sp.zeta);
@@ -146,7 +146,7 @@ fn toml_blocks(text: &str) -> Vec<(usize, Option<String>, String)> {
 fn readme_example_aircraft_is_valid() {
     let doc = include_str!("../../docs/aircraft-file.md");
     let body = block_after(doc, "<!-- readme-example-aircraft -->", "toml");
-    let v = flexdyn::vehicle::parse(
+    let v = flexdyn::parse(
         "README example",
         body,
         Some(flexdyn::vehicle::FileFormat::Toml),
@@ -168,7 +168,7 @@ fn readme_example_aircraft_is_valid() {
 fn readme_example_geometry_is_valid() {
     let doc = include_str!("../../docs/geometry.md");
     let body = block_after(doc, "<!-- readme-example-geometry -->", "toml");
-    let v = flexdyn::vehicle::parse(
+    let v = flexdyn::parse(
         "README geometry example",
         body,
         Some(flexdyn::vehicle::FileFormat::Toml),
@@ -275,7 +275,7 @@ fn readme_library_example_runs() {
     );
     main().expect("the README's library example runs");
     // What it prints: the paper's short period and body-freedom flutter.
-    let v = flexdyn::vehicle::load(root().join("studies/maewing1.toml")).unwrap();
+    let v = flexdyn::load(root().join("studies/maewing1.toml")).unwrap();
     let modal = flexdyn::analysis::modes(&assemble(&v, ModelKind::Elastic).unwrap()).unwrap();
     let sp = modal.pole("short_period").unwrap();
     assert!((sp.wn - 13.94).abs() < 0.3 && (sp.zeta - 0.68).abs() < 0.03);
@@ -418,9 +418,7 @@ fn doc_aircraft_files_parse() {
                 continue;
             }
             let name = format!("{}:{line}", file.display());
-            if let Err(e) =
-                flexdyn::vehicle::parse(&name, &body, Some(flexdyn::vehicle::FileFormat::Toml))
-            {
+            if let Err(e) = flexdyn::parse(&name, &body, Some(flexdyn::vehicle::FileFormat::Toml)) {
                 panic!("{name}: the aircraft file does not parse: {e}");
             }
             parsed += 1;

@@ -81,7 +81,7 @@ fn response_sample_limit_holds_on_the_input_history_path() {
 fn streamed_response_equals_the_stored_simulation() {
     // The study/CLI path streams (no per-sample storage); its stored samples
     // must be exactly the library's full simulation at the same indices.
-    let v = flexdyn::vehicle::load(M1).unwrap();
+    let v = flexdyn::load(M1).unwrap();
     let out = cli(&[
         "response",
         M1,
@@ -193,7 +193,7 @@ fn finite_check_names_the_quantity() {
     let d = Doc {
         models: vec![Model { CL: 1.0 }, Model { CL: f64::INFINITY }],
     };
-    let v = flexdyn::vehicle::load(M1).unwrap();
+    let v = flexdyn::load(M1).unwrap();
     let e = flexdyn::finite::check("analyze", &d, Some(&v)).unwrap_err();
     assert!(matches!(e, flexdyn::Error::NonFinite { .. }));
     let s = e.to_string();

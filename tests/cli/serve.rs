@@ -52,7 +52,7 @@ fn loaded(s: &mut Server, file: &str) -> String {
 #[test]
 fn scripted_session_with_bad_requests() {
     let mut s = Server::new();
-    let v = flexdyn::vehicle::load(path("maewing2.toml")).unwrap();
+    let v = flexdyn::load(path("maewing2.toml")).unwrap();
 
     // not JSON: id null
     let line = s.handle_line("{\"id\": 7, \"op\": ");

@@ -1,7 +1,8 @@
 //! Helpers shared by the aero tests: aircraft files for analytic planforms.
 #![allow(dead_code)]
 
-use flexdyn::vehicle::{parse, FileFormat, Vehicle};
+use flexdyn::parse;
+use flexdyn::vehicle::{FileFormat, Vehicle};
 
 /// A wing planform as an aircraft file: `sections` are `(y, x_le, chord)`
 /// of the right half-wing; reference area and span from the planform,

@@ -13,7 +13,7 @@ use flexdyn::testing::random_aircraft;
 use flexdyn::Vehicle;
 
 fn load(name: &str) -> Vehicle<f64> {
-    flexdyn::vehicle::load(format!(
+    flexdyn::load(format!(
         "{}/studies/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     ))

@@ -20,7 +20,7 @@ fn geri(ns: usize, nc: usize) -> flexdyn::aero::AeroDerivatives<f64> {
         "panels = { spanwise = 24, chordwise = 8 }",
         &format!("panels = {{ spanwise = {ns}, chordwise = {nc} }}"),
     );
-    let v = flexdyn::vehicle::parse(path, &text, None).unwrap();
+    let v = flexdyn::parse(path, &text, None).unwrap();
     derivatives(&v, Options::default()).unwrap()
 }
 

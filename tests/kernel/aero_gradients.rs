@@ -166,8 +166,7 @@ fn declared_state_matrix_sparsity_is_exact_for_a_geometry_aircraft() {
 #[test]
 fn residue_gradient_with_respect_to_a_flap_edge_is_exact() {
     use flexdyn::model::ModelKind;
-    let v =
-        flexdyn::vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap();
+    let v = flexdyn::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap();
     let out = vec!["residue(q_cb,delta_3,aeroelastic_1)".to_string()];
     // flap layout (B only) and a mode-shape value (A, through the derived
     // aeroelastic tables)

@@ -11,8 +11,7 @@ use flexdyn::trim::blend::{optimal_blend, with_blended_input, BlendData};
 use nalgebra::{Complex, DMatrix};
 
 fn data(file: &str, inputs: &[&str]) -> (flexdyn::model::StateSpace<f64>, BlendData) {
-    let v =
-        flexdyn::vehicle::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let v = flexdyn::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
     let m = assemble(&v, ModelKind::Elastic).unwrap();
     let inputs: Vec<String> = inputs.iter().map(|s| s.to_string()).collect();
     let d = BlendData::of(&m, "q_cb", &inputs, "short_period", "aeroelastic_1").unwrap();

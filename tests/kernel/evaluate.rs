@@ -6,7 +6,7 @@ use flexdyn::evaluate::{evaluate, Design, Output, Request};
 use flexdyn::model::ModelKind;
 
 fn maewing2() -> flexdyn::Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(
+    flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2.toml"
     ))

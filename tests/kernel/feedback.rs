@@ -15,7 +15,7 @@ const FILE: &str = concat!(
 );
 
 fn vehicle(gain: f64, blend: [f64; 2]) -> Vehicle<f64> {
-    let mut v = flexdyn::vehicle::load(FILE).unwrap();
+    let mut v = flexdyn::load(FILE).unwrap();
     v.feedback[0].gain = gain;
     v.feedback[0].blend = blend.to_vec();
     v
@@ -146,7 +146,7 @@ fn bad_feedback_sections_are_typed_errors() {
     ] {
         assert!(text.contains(from), "{from}");
         let bad = text.replace(from, to);
-        let e = flexdyn::vehicle::parse("bad.toml", &bad, None)
+        let e = flexdyn::parse("bad.toml", &bad, None)
             .unwrap_err()
             .to_string();
         assert!(e.contains(want), "{e}");
@@ -165,7 +165,7 @@ fn feedback_parameters_are_registry_parameters_and_round_trip() {
     assert_eq!(v.param("feedback[0].gain"), Some(-0.04));
     assert_eq!(v.param("feedback[0].blend[1]"), Some(0.6));
     let text = flexdyn::vehicle::write::to_toml(&v, "round trip");
-    let w = flexdyn::vehicle::parse("w.toml", &text, None).unwrap();
+    let w = flexdyn::parse("w.toml", &text, None).unwrap();
     assert_eq!(w.feedback, v.feedback);
 }
 

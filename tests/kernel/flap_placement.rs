@@ -14,7 +14,7 @@ use flexdyn::optimize::{
 use flexdyn::vehicle::Vehicle;
 
 fn geri() -> Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap()
+    flexdyn::load(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml")).unwrap()
 }
 
 fn out(s: &str) -> Output {

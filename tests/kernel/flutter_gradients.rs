@@ -9,7 +9,7 @@ use flexdyn::model::ModelKind;
 use num_dual::Dual64;
 
 fn load(name: &str) -> flexdyn::Vehicle<f64> {
-    flexdyn::vehicle::load(format!(
+    flexdyn::load(format!(
         "{}/studies/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     ))

@@ -285,7 +285,7 @@ fn exactly_repeated_decoupled_modes() {
         )
     };
     let toml = format!("{head}{}\n{}", mode(1), mode(2));
-    let v = flexdyn::vehicle::parse("repeated.toml", &toml, None).unwrap();
+    let v = flexdyn::parse("repeated.toml", &toml, None).unwrap();
     let kt = v.units.speed_per_kt();
     let opts = SweepOptions::new(30.0 * kt, 160.0 * kt, 0.5 * kt);
     let s = flutter(

@@ -34,8 +34,7 @@ fn f64_output(v: &flexdyn::Vehicle<f64>, kind: ModelKind, name: &str) -> f64 {
 }
 
 fn check(file: &str, kind: ModelKind, outputs: &[&str]) {
-    let v =
-        flexdyn::vehicle::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let v = flexdyn::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
     let outs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
     let j = jacobian(&v, kind, &outs, None).unwrap();
     assert_eq!(j.params.len(), v.params().len());
@@ -101,7 +100,7 @@ fn maewing2_sea_gradients_match_finite_differences() {
 fn rigid_gradient_of_recovered_derivative_is_identity() {
     // On the rigid model CL_alpha is the input itself: d/d(rigid.CL_alpha) = 1,
     // everything else 0 (an exact invariant, no FD).
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing1.toml"
     ))
@@ -119,7 +118,7 @@ fn rigid_gradient_of_recovered_derivative_is_identity() {
 
 #[test]
 fn unknown_names_are_errors() {
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing1.toml"
     ))
@@ -149,7 +148,7 @@ fn jacobian_first_order_formula_equals_bordered_lift() {
     // round-off (independent computations of the same quantity).
     use flexdyn::linalg::lift_pair;
     use num_dual::Dual64;
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2.toml"
     ))
@@ -235,7 +234,7 @@ fn residue_magnitude_gradients_match_finite_differences() {
     // |R| of paper Eq. 46 for the Table 11 case (q_cb from L4-R4 on the
     // calibrated mAEWing2 file), exact through the lifted eigenvectors,
     // against Richardson differences of f64 analysis::residues.
-    let v = flexdyn::vehicle::load(concat!(
+    let v = flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2_calibrated.toml"
     ))
@@ -291,7 +290,7 @@ fn declared_state_matrix_sparsity_is_exact() {
     use nalgebra::{Dyn, U1};
     use num_dual::DualDVec64;
     for file in ["maewing1", "maewing2"] {
-        let v = flexdyn::vehicle::load(format!(
+        let v = flexdyn::load(format!(
             "{}/studies/{file}.toml",
             env!("CARGO_MANIFEST_DIR")
         ))

@@ -10,7 +10,7 @@ use flexdyn::vehicle::Vehicle;
 use proptest::prelude::*;
 
 fn base() -> Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(
+    flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing1.toml"
     ))

@@ -13,7 +13,7 @@ use flexdyn::optimize::{
 const FILE: &str = "studies/maewing2.toml";
 
 fn problem() -> DesignProblem {
-    let v = flexdyn::vehicle::load(FILE).unwrap();
+    let v = flexdyn::load(FILE).unwrap();
     let units = v.units;
     let mut d = Design::new(v);
     // Physical bounds: the first (BFF) mode between 4 and 10 Hz, pitch
@@ -46,7 +46,7 @@ fn flutter_margin_converges_and_holds_independently() {
     let z0 = p.z0();
     // Start point: BFF at 65.7 kt (README), below the 80 kt bound.
     let start = p.physical(p.x0()).unwrap();
-    let v = flexdyn::vehicle::load(FILE).unwrap();
+    let v = flexdyn::load(FILE).unwrap();
     let kt = parse_speed("1kt", v.units).unwrap();
     assert!((start.constraints[0] / kt - 65.7).abs() < 0.1, "{start:?}");
 
@@ -112,7 +112,7 @@ fn flutter_margin_converges_and_holds_independently() {
 
 #[test]
 fn bad_constraint_is_a_typed_error() {
-    let v = flexdyn::vehicle::load(FILE).unwrap();
+    let v = flexdyn::load(FILE).unwrap();
     let mut d = Design::new(v);
     d.add("mass.iyy", 0.5, 1.5, None).unwrap();
     let c = OutputConstraint {

@@ -99,7 +99,7 @@ fn residue_gradients_match_the_forward_path_on_random_aircraft() {
 
 #[test]
 fn residue_gradients_match_the_forward_path_on_maewing2() {
-    let v = flexdyn::vehicle::load(format!(
+    let v = flexdyn::load(format!(
         "{}/studies/maewing2.toml",
         env!("CARGO_MANIFEST_DIR")
     ))

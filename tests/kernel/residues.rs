@@ -9,7 +9,7 @@ use nalgebra::{Complex, DMatrix};
 
 fn load(file: &str, speed: Option<f64>) -> StateSpace<f64> {
     let path = format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"));
-    let v = flexdyn::vehicle::load(&path).expect("aircraft file loads");
+    let v = flexdyn::load(&path).expect("aircraft file loads");
     let v = match speed {
         Some(s) => v.at_speed(s),
         None => v,

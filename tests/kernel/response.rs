@@ -13,7 +13,7 @@ use nalgebra::{Complex, DMatrix};
 
 fn model(file: &str, kind: ModelKind) -> StateSpace<f64> {
     let path = format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"));
-    let v = flexdyn::vehicle::load(&path).expect("aircraft file loads");
+    let v = flexdyn::load(&path).expect("aircraft file loads");
     assemble(&v, kind).expect("model assembles")
 }
 

@@ -9,7 +9,7 @@ use flexdyn::model::{assemble, ModelKind};
 use nalgebra::{Complex, DMatrix};
 
 fn maewing2() -> flexdyn::Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(
+    flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2.toml"
     ))
@@ -45,8 +45,7 @@ fn polynomial_form_reproduces_the_state_space_model() {
         ("maewing1.toml", "q_cb", "delta_3"),
         ("maewing1.toml", "alpha", "delta_1"),
     ] {
-        let v = flexdyn::vehicle::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR")))
-            .unwrap();
+        let v = flexdyn::load(format!("{}/studies/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
         for kind in ModelKind::ALL {
             let m = assemble(&v, kind).unwrap();
             let tf = transfer_function(&m, out, inp).unwrap();

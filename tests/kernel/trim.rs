@@ -8,7 +8,7 @@ use flexdyn::trim::{self, nlp::TrimNlp, DragModel, TrimStatus};
 use flexdyn::vehicle::{self, units::FPS_PER_KT, Vehicle};
 
 fn load(name: &str) -> Vehicle<f64> {
-    vehicle::load(format!(
+    flexdyn::load(format!(
         "{}/studies/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     ))
@@ -458,27 +458,27 @@ fn deflection_limits_are_validated() {
         env!("CARGO_MANIFEST_DIR")
     ))
     .unwrap();
-    let v = vehicle::parse("m2", &base, Some(vehicle::FileFormat::Toml)).unwrap();
+    let v = flexdyn::parse("m2", &base, Some(vehicle::FileFormat::Toml)).unwrap();
     assert!(v
         .controls
         .iter()
         .all(|c| c.min_deg == vehicle::DEFAULT_MIN_DEG && c.max_deg == vehicle::DEFAULT_MAX_DEG));
     let with = |extra: &str| base.replacen("CD = 0.017", &format!("CD = 0.017\n{extra}"), 1);
-    let e = vehicle::parse("m2", &with("min_deg = 5.0\nmax_deg = -5.0"), None)
+    let e = flexdyn::parse("m2", &with("min_deg = 5.0\nmax_deg = -5.0"), None)
         .unwrap_err()
         .to_string();
     assert!(
         e.contains("controls[0].min_deg") && e.contains("min_deg <= max_deg"),
         "{e}"
     );
-    let e = vehicle::parse("m2", &with("max_deg = 120.0"), None)
+    let e = flexdyn::parse("m2", &with("max_deg = 120.0"), None)
         .unwrap_err()
         .to_string();
     assert!(
         e.contains("controls[0].max_deg") && e.contains("-90 to 90"),
         "{e}"
     );
-    let v = vehicle::parse("m2", &with("min_deg = -10.0\nmax_deg = 15.0"), None).unwrap();
+    let v = flexdyn::parse("m2", &with("min_deg = -10.0\nmax_deg = 15.0"), None).unwrap();
     assert_eq!(
         (v.controls[0].min_deg, v.controls[0].max_deg),
         (-10.0, 15.0)

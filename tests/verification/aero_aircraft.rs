@@ -11,7 +11,7 @@ fn geri(method: &str) -> flexdyn::Vehicle<f64> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml");
     let text = std::fs::read_to_string(path).unwrap();
     let text = text.replace("method = \"vlm\"", &format!("method = \"{method}\""));
-    flexdyn::vehicle::parse(path, &text, None).unwrap()
+    flexdyn::parse(path, &text, None).unwrap()
 }
 
 fn schmidt() -> serde_json::Value {
@@ -190,7 +190,7 @@ fn maewing2_planform_lift_slope() {
             b / 12.0
         ));
     }
-    let v = flexdyn::vehicle::parse("maewing2+planform", &text, None).unwrap();
+    let v = flexdyn::parse("maewing2+planform", &text, None).unwrap();
     let d = derivatives(&v, Options::default()).unwrap();
     println!("mAEWing2 CL_alpha {} (Table B 4.61)", d.rigid.cl_alpha);
     for c in &d.controls {

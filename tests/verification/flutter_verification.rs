@@ -11,7 +11,7 @@ use flexdyn::analysis::flutter::{
 use flexdyn::model::ModelKind;
 
 fn load(name: &str) -> flexdyn::Vehicle<f64> {
-    flexdyn::vehicle::load(format!(
+    flexdyn::load(format!(
         "{}/studies/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     ))

@@ -10,7 +10,7 @@ use flexdyn::analysis::modes;
 use flexdyn::model::{assemble, sea_derivatives, ModelKind};
 
 fn vehicle() -> flexdyn::Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(
+    flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing1.toml"
     ))

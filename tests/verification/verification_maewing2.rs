@@ -12,7 +12,7 @@ use flexdyn::analysis::modes;
 use flexdyn::model::{assemble, sea_derivatives, ModelKind};
 
 fn vehicle() -> flexdyn::Vehicle<f64> {
-    flexdyn::vehicle::load(concat!(
+    flexdyn::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/maewing2.toml"
     ))

@@ -343,7 +343,7 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
             (None, Some(_)) if derive => Some(0.0),
             // tables: the shape's twist at the centerline, once
             (None, Some(sh)) if sh.y.len() == sh.twist.len() && !sh.y.is_empty() => Some(
-                crate::aero::virtual_work::interpolate(&sh.y, &sh.twist, &0.0),
+                crate::vehicle::geometry::interpolate(&sh.y, &sh.twist, &0.0),
             ),
             (None, _) => None,
         };
