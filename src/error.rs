@@ -20,19 +20,14 @@ pub enum Error {
     #[error("trim: {0}")]
     Trim(#[from] crate::trim::TrimError),
     #[error(transparent)]
+    Blend(#[from] crate::trim::blend::BlendError),
+    #[error(transparent)]
     Analysis(#[from] crate::analysis::AnalysisError),
     #[error("{0}")]
     Usage(String),
     /// A result that is not a number: nothing was printed or written.
-    #[error(
-        "{document}: `{quantity}` is {value}, not a finite number ({cause}); nothing was written"
-    )]
-    NonFinite {
-        document: String,
-        quantity: String,
-        value: f64,
-        cause: String,
-    },
+    #[error(transparent)]
+    NonFinite(#[from] crate::finite::NonFiniteResult),
     /// An error inside a study section: names the study file and section
     /// (`studies/x.toml [[response]] #2: ...`).
     #[error("{context}: {source}")]

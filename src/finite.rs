@@ -6,11 +6,24 @@
 //! [`first_non_finite`] walks any `Serialize` document with a serializer
 //! that records the dotted path of the value it is at (`models[2].
 //! derivatives.controls[0].CL`) and stops at the first non-finite `f64`.
-//! [`check`] turns a find into [`crate::Error::NonFinite`], with the inputs
+//! [`check`] turns a find into a [`NonFiniteResult`] error, with the inputs
 //! of extreme magnitude named as the likely cause.
 
 use serde::ser::{self, Serialize};
 use std::fmt;
+
+/// A result that is not a number: nothing was printed or written.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{document}: `{quantity}` is {value}, not a finite number ({cause}); nothing was written")]
+pub struct NonFiniteResult {
+    /// The document (`analyze`, `study results`, ...).
+    pub document: String,
+    /// Dotted path of the first non-finite value.
+    pub quantity: String,
+    pub value: f64,
+    /// The likely cause: the inputs of extreme magnitude, if any.
+    pub cause: String,
+}
 
 /// Path and value of the first non-finite number of `doc`, if any.
 pub fn first_non_finite<T: Serialize + ?Sized>(doc: &T) -> Option<(String, f64)> {
@@ -28,11 +41,11 @@ pub fn check<T: Serialize + ?Sized>(
     document: &str,
     doc: &T,
     v: Option<&crate::Vehicle<f64>>,
-) -> Result<(), crate::Error> {
+) -> Result<(), NonFiniteResult> {
     let Some((quantity, value)) = first_non_finite(doc) else {
         return Ok(());
     };
-    Err(crate::Error::NonFinite {
+    Err(NonFiniteResult {
         document: document.to_string(),
         quantity,
         value,

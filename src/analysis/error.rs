@@ -2,6 +2,7 @@
 //! quantities that do not exist (or have no derivative) at a design.
 
 use crate::analysis::flutter::FlutterError;
+use crate::analysis::response::ResponseError;
 use crate::linalg::LinalgError;
 use crate::model::ModelError;
 use thiserror::Error;
@@ -45,6 +46,18 @@ pub enum AnalysisError {
     Linalg(#[from] LinalgError),
     #[error(transparent)]
     Flutter(#[from] FlutterError),
+    /// An output or input name the state-space model does not have; the
+    /// message lists the valid names.
+    #[error("{message}")]
+    UnknownSignal {
+        /// `output` or `input`.
+        what: &'static str,
+        name: String,
+        message: String,
+    },
+    /// A time or frequency response that cannot be computed.
+    #[error(transparent)]
+    Response(#[from] ResponseError),
 }
 
 impl AnalysisError {
@@ -61,6 +74,8 @@ impl AnalysisError {
             AnalysisError::Model(_) => "model",
             AnalysisError::Linalg(_) => "linalg",
             AnalysisError::Flutter(_) => "flutter",
+            AnalysisError::UnknownSignal { .. } => "unknown_name",
+            AnalysisError::Response(_) => "response",
         }
     }
 }

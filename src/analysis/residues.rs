@@ -26,9 +26,9 @@
 //! model, not across scalings or tools.
 
 use super::modes::Modal;
+use super::AnalysisError;
 use crate::linalg::Eigen;
 use crate::model::StateSpace;
-use crate::Error;
 use nalgebra::Complex;
 use serde::Serialize;
 
@@ -86,7 +86,7 @@ pub fn expansion(
 }
 
 /// Look up an output by name, with the valid names in the error.
-pub fn output_index(model: &StateSpace<f64>, name: &str) -> Result<usize, Error> {
+pub fn output_index(model: &StateSpace<f64>, name: &str) -> Result<usize, AnalysisError> {
     model.output_index(name).ok_or_else(|| {
         let shown = crate::fmt::printable(name, 60);
         let centerbody = name == "q_cb" || name == "theta_cb" || name.starts_with("q_cb_elastic_");
@@ -108,40 +108,49 @@ pub fn output_index(model: &StateSpace<f64>, name: &str) -> Result<usize, Error>
         } else {
             String::new()
         };
-        Error::usage(format!(
-            "unknown output `{shown}` for the {} model{why}; valid outputs: {}",
-            model.kind.name(),
-            model.outputs.join(", ")
-        ))
+        AnalysisError::UnknownSignal {
+            what: "output",
+            name: name.to_string(),
+            message: format!(
+                "unknown output `{shown}` for the {} model{why}; valid outputs: {}",
+                model.kind.name(),
+                model.outputs.join(", ")
+            ),
+        }
     })
 }
 
 /// Look up an input by name, with the valid names in the error.
-pub fn input_index(model: &StateSpace<f64>, name: &str) -> Result<usize, Error> {
-    model.input_index(name).ok_or_else(|| {
-        Error::usage(format!(
-            "unknown input `{}`; valid inputs: {}",
-            crate::fmt::printable(name, 60),
-            if model.inputs.is_empty() {
-                "none (the aircraft file has no [[controls]])".to_string()
-            } else {
-                model.inputs.join(", ")
-            }
-        ))
-    })
+pub fn input_index(model: &StateSpace<f64>, name: &str) -> Result<usize, AnalysisError> {
+    model
+        .input_index(name)
+        .ok_or_else(|| AnalysisError::UnknownSignal {
+            what: "input",
+            name: name.to_string(),
+            message: format!(
+                "unknown input `{}`; valid inputs: {}",
+                crate::fmt::printable(name, 60),
+                if model.inputs.is_empty() {
+                    "none (the aircraft file has no [[controls]])".to_string()
+                } else {
+                    model.inputs.join(", ")
+                }
+            ),
+        })
 }
 
 /// Impulse residues (Eq. 46) of every identified pole of `modal` (one per
 /// conjugate pair, `Im > 0`; real poles too), for output `output` and each
 /// of `inputs`, in the order: input, then mode as in `modal.poles`.
 ///
-/// Unknown output or input names are a usage error listing the valid names.
+/// Unknown output or input names are [`AnalysisError::UnknownSignal`], listing
+/// the valid names.
 pub fn residues(
     model: &StateSpace<f64>,
     modal: &Modal,
     output: &str,
     inputs: &[String],
-) -> Result<Vec<Residue>, Error> {
+) -> Result<Vec<Residue>, AnalysisError> {
     let k = output_index(model, output)?;
     let js = inputs
         .iter()

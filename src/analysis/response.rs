@@ -17,9 +17,9 @@
 //! - [`dc_gain`]: `-C A^-1 B + D`, where `A` is nonsingular.
 
 use super::residues::{controllability, input_index, observability, output_index};
+use super::AnalysisError;
 use crate::linalg::{eigen, zoh};
 use crate::model::StateSpace;
-use crate::Error;
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Sampled responses of every output of a model.
@@ -136,10 +136,14 @@ fn check_stored(model: &StateSpace<f64>, n: usize) -> Result<(), ResponseError> 
 /// Simulate from `x(0) = 0` with the input samples `u[s]` (one vector of
 /// `model.inputs.len()` values per sample, held constant over each `dt`:
 /// zero-order hold). Returns one sample per entry of `u`, at `t = s dt`.
-pub fn simulate(model: &StateSpace<f64>, u: &[Vec<f64>], dt: f64) -> Result<Response, Error> {
+pub fn simulate(
+    model: &StateSpace<f64>,
+    u: &[Vec<f64>],
+    dt: f64,
+) -> Result<Response, AnalysisError> {
     let m = model.inputs.len();
     if let Some((s, row)) = u.iter().enumerate().find(|(_, r)| r.len() != m) {
-        return Err(Error::usage(format!(
+        return Err(AnalysisError::InvalidArgument(format!(
             "input sample {s} has {} values; the model has {m} inputs ({})",
             row.len(),
             model.inputs.join(", ")
@@ -157,7 +161,7 @@ fn stored(
     n: usize,
     dt: f64,
     input: impl FnMut(usize, &mut [f64]),
-) -> Result<Response, Error> {
+) -> Result<Response, AnalysisError> {
     check_stored(model, n)?;
     let p = model.outputs.len();
     let mut y = vec![Vec::with_capacity(n); p];
@@ -165,7 +169,7 @@ fn stored(
         for (k, v) in ys.iter().enumerate() {
             y[k].push(*v);
         }
-        Ok(())
+        Ok::<(), AnalysisError>(())
     })?;
     Ok(Response {
         t: (0..n).map(|s| s as f64 * dt).collect(),
@@ -181,19 +185,19 @@ fn stored(
 /// not grow with `n` (checked against [`MAX_SAMPLES`]). A non-finite output
 /// (an unstable model simulated past the floating-point range) stops the
 /// run with [`ResponseError::Overflow`].
-pub fn simulate_each(
+pub fn simulate_each<E: From<AnalysisError>>(
     model: &StateSpace<f64>,
     x0: Option<DVector<f64>>,
     n: usize,
     dt: f64,
     mut input: impl FnMut(usize, &mut [f64]),
-    mut visit: impl FnMut(usize, &[f64]) -> Result<(), Error>,
-) -> Result<(), Error> {
-    sample_count(dt * n.saturating_sub(1) as f64, dt)?;
+    mut visit: impl FnMut(usize, &[f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    sample_count(dt * n.saturating_sub(1) as f64, dt).map_err(AnalysisError::from)?;
     let ns = model.n_states();
     let m = model.inputs.len();
     let p = model.outputs.len();
-    let (ad, bd) = zoh(&model.a, &model.b, dt)?;
+    let (ad, bd) = zoh(&model.a, &model.b, dt).map_err(AnalysisError::from)?;
     let mut x = x0.unwrap_or_else(|| DVector::zeros(ns));
     let mut next = DVector::zeros(ns);
     let mut u = DVector::zeros(m);
@@ -217,8 +221,9 @@ pub fn simulate_each(
                 output: model.outputs[k].clone(),
                 t: s as f64 * dt,
                 growth,
-            }
-            .into());
+            })
+            .map_err(AnalysisError::from)
+            .map_err(E::from);
         }
         visit(s, y.as_slice())?;
         next.gemv(1.0, &ad, &x, 0.0);
@@ -237,7 +242,7 @@ pub fn step(
     amplitude: f64,
     t_end: f64,
     dt: f64,
-) -> Result<Response, Error> {
+) -> Result<Response, AnalysisError> {
     let j = input_index(model, input)?;
     let ns = sample_count(t_end, dt)?;
     stored(model, None, ns, dt, |_, u| u[j] = amplitude)
@@ -252,7 +257,7 @@ pub fn impulse(
     amplitude: f64,
     t_end: f64,
     dt: f64,
-) -> Result<Response, Error> {
+) -> Result<Response, AnalysisError> {
     let j = input_index(model, input)?;
     let ns = sample_count(t_end, dt)?;
     let x0 = model.b.column(j) * amplitude;
@@ -280,7 +285,7 @@ pub fn step_modal(
     input: &str,
     amplitude: f64,
     t: &[f64],
-) -> Result<Vec<f64>, Error> {
+) -> Result<Vec<f64>, AnalysisError> {
     let k = output_index(model, output)?;
     let j = input_index(model, input)?;
     let e = eigen(&model.a)?;
@@ -305,7 +310,11 @@ pub fn step_modal(
 /// input unit), or `None` when `A` is singular (an eigenvalue within
 /// `1e-10 max(1, |lambda|max)` of zero: a pure integrator has no DC gain).
 /// The steady state of the step response, when every pole is stable.
-pub fn dc_gain(model: &StateSpace<f64>, output: &str, input: &str) -> Result<Option<f64>, Error> {
+pub fn dc_gain(
+    model: &StateSpace<f64>,
+    output: &str,
+    input: &str,
+) -> Result<Option<f64>, AnalysisError> {
     let k = output_index(model, output)?;
     let j = input_index(model, input)?;
     let e = eigen(&model.a)?;
@@ -329,7 +338,7 @@ pub fn frequency_response(
     output: &str,
     input: &str,
     omegas: &[f64],
-) -> Result<Vec<Complex<f64>>, Error> {
+) -> Result<Vec<Complex<f64>>, AnalysisError> {
     let k = output_index(model, output)?;
     let j = input_index(model, input)?;
     let n = model.n_states();
@@ -339,11 +348,13 @@ pub fn frequency_response(
         .iter()
         .map(|&w| {
             if !w.is_finite() {
-                return Err(Error::usage(format!("frequency must be finite, got {w}")));
+                return Err(AnalysisError::InvalidArgument(format!(
+                    "frequency must be finite, got {w}"
+                )));
             }
             let m = DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, w) - &a;
             let x = m.lu().solve(&b).ok_or_else(|| {
-                Error::usage(format!(
+                AnalysisError::InvalidArgument(format!(
                     "w = {w} rad/s is a pole of the {} model",
                     model.kind.name()
                 ))
@@ -374,9 +385,9 @@ pub fn phase_deg(h: &[Complex<f64>]) -> Vec<f64> {
 }
 
 /// `n` frequencies spaced logarithmically from `wmin` to `wmax` (rad/s).
-pub fn log_space(wmin: f64, wmax: f64, n: usize) -> Result<Vec<f64>, Error> {
+pub fn log_space(wmin: f64, wmax: f64, n: usize) -> Result<Vec<f64>, AnalysisError> {
     if !(wmin.is_finite() && wmax.is_finite() && wmin > 0.0 && wmax > wmin) || n < 2 {
-        return Err(Error::usage(format!(
+        return Err(AnalysisError::InvalidArgument(format!(
             "frequency range: need 0 < wmin < wmax and at least 2 points, got wmin = {wmin}, wmax = {wmax}, n = {n}"
         )));
     }

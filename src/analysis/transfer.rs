@@ -5,9 +5,9 @@
 //! the numerator and denominator polynomials where their coefficients fit in
 //! f64 (at 100 modes they do not: [`Polynomials::Unavailable`]).
 
+use super::AnalysisError;
 use crate::linalg::{eigen, poly_coefficients, siso_gain, transmission_zeros};
 use crate::model::StateSpace;
-use crate::Error;
 use nalgebra::Complex;
 use serde::Serialize;
 
@@ -125,19 +125,27 @@ pub fn transfer_function(
     m: &StateSpace<f64>,
     output: &str,
     input: &str,
-) -> Result<TransferFunction, Error> {
-    let k = m.output_index(output).ok_or_else(|| {
-        Error::usage(format!(
-            "unknown output `{output}` (valid outputs: {})",
-            m.outputs.join(", ")
-        ))
-    })?;
-    let j = m.input_index(input).ok_or_else(|| {
-        Error::usage(format!(
-            "unknown input `{input}` (valid inputs: {})",
-            m.inputs.join(", ")
-        ))
-    })?;
+) -> Result<TransferFunction, AnalysisError> {
+    let k = m
+        .output_index(output)
+        .ok_or_else(|| AnalysisError::UnknownSignal {
+            what: "output",
+            name: output.to_string(),
+            message: format!(
+                "unknown output `{output}` (valid outputs: {})",
+                m.outputs.join(", ")
+            ),
+        })?;
+    let j = m
+        .input_index(input)
+        .ok_or_else(|| AnalysisError::UnknownSignal {
+            what: "input",
+            name: input.to_string(),
+            message: format!(
+                "unknown input `{input}` (valid inputs: {})",
+                m.inputs.join(", ")
+            ),
+        })?;
     let b = m.b.columns(j, 1).clone_owned();
     let c = m.c.rows(k, 1).clone_owned();
     let d = m.d.view((k, j), (1, 1)).clone_owned();

@@ -115,7 +115,7 @@ impl InputHistory {
             .iter()
             .map(|c| {
                 crate::analysis::residues::input_index(m, c)
-                    .map_err(|e| e.context(crate::fmt::printable(&self.file, 200)))
+                    .map_err(|e| Error::from(e).context(crate::fmt::printable(&self.file, 200)))
             })
             .collect()
     }

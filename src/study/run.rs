@@ -184,7 +184,8 @@ pub fn run(s: &LoadedStudy) -> Result<(StudyResults, String), Error> {
         md.push_str(&text);
         results.blend = Some(doc);
     }
-    crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
+    crate::finite::check("study results", &results, Some(v))
+        .map_err(|e| crate::Error::from(e).context(file))?;
     Ok((results, md))
 }
 

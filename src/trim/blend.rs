@@ -22,9 +22,39 @@
 //! search refines it.
 
 use super::conic::{Conic, ConicStatus, Soc};
+use crate::analysis::AnalysisError;
 use crate::analysis::{modes, residues::residues};
 use crate::model::StateSpace;
-use crate::Error;
+
+/// Why a flap blend cannot be computed.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum BlendError {
+    /// The target or isolated mode is not among the model's identified
+    /// modes (`have` lists them).
+    #[error("blend: no mode `{name}` in the {model} model (modes: {})", have.join(", "))]
+    UnknownMode {
+        name: String,
+        model: &'static str,
+        have: Vec<String>,
+    },
+    /// The isolated mode's residue bound is negative or not finite.
+    #[error("blend: the isolated mode's residue bound must be >= 0, got {beta}")]
+    Bound { beta: f64 },
+    #[error("blend: no inputs to blend")]
+    NoInputs,
+    /// No phase of the one-dimensional search gave a solvable cone program.
+    #[error("blend: every phase's cone program failed")]
+    NoSolution,
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+}
+
+impl From<crate::linalg::LinalgError> for BlendError {
+    fn from(e: crate::linalg::LinalgError) -> Self {
+        BlendError::Analysis(e.into())
+    }
+}
 use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 
@@ -51,16 +81,15 @@ impl BlendData {
         inputs: &[String],
         target: &str,
         isolated: &str,
-    ) -> Result<Self, Error> {
+    ) -> Result<Self, BlendError> {
         let modal = modes(m)?;
         for name in [target, isolated] {
             if modal.pole(name).is_none() {
-                let have: Vec<&str> = modal.poles.iter().map(|p| p.mode.as_str()).collect();
-                return Err(Error::usage(format!(
-                    "blend: no mode `{name}` in the {} model (modes: {})",
-                    m.kind.name(),
-                    have.join(", ")
-                )));
+                return Err(BlendError::UnknownMode {
+                    name: name.to_string(),
+                    model: m.kind.name(),
+                    have: modal.poles.iter().map(|p| p.mode.clone()).collect(),
+                });
             }
         }
         let r = residues(m, &modal, output, inputs)?;
@@ -129,14 +158,12 @@ fn phase_socp(d: &BlendData, beta: f64, phi: f64) -> Option<(f64, Vec<f64>)> {
 }
 
 /// The optimal blend (module docs). `beta >= 0`.
-pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, Error> {
+pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, BlendError> {
     if !(beta.is_finite() && beta >= 0.0) {
-        return Err(Error::usage(format!(
-            "blend: the isolated mode's residue bound must be >= 0, got {beta}"
-        )));
+        return Err(BlendError::Bound { beta });
     }
     if d.a.is_empty() {
-        return Err(Error::usage("blend: no inputs to blend"));
+        return Err(BlendError::NoInputs);
     }
     let n = 180;
     let mut best: Option<(f64, f64, Vec<f64>)> = None;
@@ -149,7 +176,7 @@ pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, Error> {
         }
     }
     let Some((mut bv, mut bphi, mut bw)) = best else {
-        return Err(Error::usage("blend: every phase's cone program failed"));
+        return Err(BlendError::NoSolution);
     };
     // golden-section refinement of g(phi) around the best grid phase
     let h = std::f64::consts::PI / n as f64;
@@ -212,7 +239,7 @@ pub fn with_blended_input(
     inputs: &[String],
     w: &[f64],
     name: &str,
-) -> Result<StateSpace<f64>, Error> {
+) -> Result<StateSpace<f64>, AnalysisError> {
     let mut col = nalgebra::DVector::zeros(m.n_states());
     for (i, wi) in inputs.iter().zip(w) {
         let j = crate::analysis::residues::input_index(m, i)?;

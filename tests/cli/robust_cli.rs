@@ -195,7 +195,12 @@ fn finite_check_names_the_quantity() {
     };
     let v = flexdyn::load(M1).unwrap();
     let e = flexdyn::finite::check("analyze", &d, Some(&v)).unwrap_err();
-    assert!(matches!(e, flexdyn::Error::NonFinite { .. }));
+    assert_eq!(
+        (e.quantity.as_str(), e.value),
+        ("models[1].CL", f64::INFINITY)
+    );
+    let e = flexdyn::Error::from(e);
+    assert!(matches!(e, flexdyn::Error::NonFinite(_)));
     let s = e.to_string();
     assert!(s.contains("models[1].CL") && s.contains("inf"), "{s}");
     // an extreme input is named as the cause

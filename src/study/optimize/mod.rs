@@ -71,6 +71,7 @@ pub fn optimize_study(
         blend: None,
         options: s.study.results,
     };
-    crate::finite::check("study results", &results, Some(v)).map_err(|e| e.context(file))?;
+    crate::finite::check("study results", &results, Some(v))
+        .map_err(|e| crate::Error::from(e).context(file))?;
     Ok((results, md))
 }
