@@ -13,6 +13,7 @@
 //! the residues before and after, the planform with the optimal layout
 //! and the FEM mode node lines (`planform_<case>.svg`), and residue bars.
 
+use flexdyn::evaluate::flap;
 use flexdyn::evaluate::Design;
 use flexdyn::model::ModelKind;
 use flexdyn::optimize::{
@@ -100,7 +101,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let elapsed = t.elapsed();
         let x = p.to_physical(&sol.x);
         let ctl = format!("delta_{}", c.flap + 1);
-        let modes = flap_layout::residue_modes(&v);
+        let modes = flap::residue_modes(&v);
         let layout = |xs: &[f64]| -> Result<Vehicle<f64>, Box<dyn std::error::Error>> {
             let mut d = Design::with_variables(
                 v.clone(),
@@ -112,10 +113,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             d.set_values(xs)?;
             Ok(d.vehicle().clone())
         };
-        let before =
-            flap_layout::flap_residues(&layout(p.x0())?, ModelKind::Elastic, &ctl, &modes)?;
+        let before = flap::flap_residues(&layout(p.x0())?, ModelKind::Elastic, &ctl, &modes)?;
         let opt = layout(&x)?;
-        let after = flap_layout::flap_residues(&opt, ModelKind::Elastic, &ctl, &modes)?;
+        let after = flap::flap_residues(&opt, ModelKind::Elastic, &ctl, &modes)?;
         let x0 = p.x0();
         let _ = writeln!(md, "## {}\n", c.title);
         let _ = writeln!(
@@ -150,10 +150,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 vals.join(" | ")
             );
         }
-        let svg = flap_layout::residue_bars("Geri", &ctl, &modes, &before, &after)?;
+        let svg =
+            flap_layout::residue_bars("Geri", flap::RESIDUE_OUTPUT, &ctl, &modes, &before, &after)?;
         write_svg(format!("{dir}/residues_{}.svg", c.key), &svg)?;
         // planform at the optimum (flaps shaded, FEM mode node lines)
-        let svg = flap_layout::layout_planform(&opt)?;
+        let aero = flexdyn::aero::derivatives(&opt, flexdyn::aero::Options { lateral: false })?;
+        let svg = flexdyn::report::aero_plot::planform(&opt, &aero)?;
         write_svg(format!("{dir}/planform_{}.svg", c.key), &svg)?;
         let _ = writeln!(
             md,

@@ -33,6 +33,7 @@ mod adjoint_ks;
 mod adjoint_residue;
 pub mod compute;
 pub mod design;
+pub mod flap;
 pub mod output;
 pub mod plan;
 pub mod range;

@@ -1,14 +1,13 @@
 //! The flap layout of an `[optimize]` section whose variables move flap
-//! edges (`geometry.flaps[k].*`, issue 14 part 2): the edges before and
+//! edges (`geometry.flaps[k].*`): the edges before and
 //! after, the residues of each moving flap's command in `q_cb` before and
 //! after (`residues_<control>.svg`), and the planform at the start and at
 //! the optimum with flaps and mode node lines (`planform_start.svg`,
 //! `planform_final.svg`), drawn by [`crate::report::flap_layout`].
 
+use crate::evaluate::flap::{flap_residues, residue_modes, RESIDUE_OUTPUT};
 use crate::model::ModelKind;
-use crate::report::flap_layout::{
-    flap_residues, layout_planform, residue_bars, residue_modes, RESIDUE_OUTPUT,
-};
+use crate::report::flap_layout::residue_bars;
 use crate::study::table::Table;
 use crate::vehicle::Vehicle;
 use crate::Error;
@@ -55,6 +54,13 @@ fn chart_err(name: &str, e: impl std::fmt::Display) -> Error {
     Error::usage(format!("flap layout chart `{name}`: {e}"))
 }
 
+/// The planform of `v`'s layout (lattice, flaps, mode node lines).
+fn planform(v: &Vehicle<f64>) -> Result<String, String> {
+    let aero = crate::aero::derivatives(v, crate::aero::Options { lateral: false })
+        .map_err(|e| format!("aero layer: {e}"))?;
+    crate::report::aero_plot::planform(v, &aero).map_err(|e| format!("chart: {e}"))
+}
+
 /// The layout document of `start` -> `end` for the flaps `ks`.
 pub fn layout_doc(
     ks: &[usize],
@@ -77,8 +83,15 @@ pub fn layout_doc(
         let after = flap_residues(end, model, &f1.control, &modes)
             .map_err(|e| chart_err(&f1.control, e))?;
         let name = format!("residues_{}.svg", f0.control);
-        let svg = residue_bars(&start.name, &f0.control, &modes, &before, &after)
-            .map_err(|e| chart_err(&name, e))?;
+        let svg = residue_bars(
+            &start.name,
+            RESIDUE_OUTPUT,
+            &f0.control,
+            &modes,
+            &before,
+            &after,
+        )
+        .map_err(|e| chart_err(&name, e))?;
         charts.push((name, svg));
         flaps.push(FlapRow {
             flap: k,
@@ -93,7 +106,7 @@ pub fn layout_doc(
     for (name, v) in [("planform_start.svg", start), ("planform_final.svg", end)] {
         charts.push((
             name.to_string(),
-            layout_planform(v).map_err(|e| chart_err(name, e))?,
+            planform(v).map_err(|e| chart_err(name, e))?,
         ));
     }
     Ok(LayoutDoc {
