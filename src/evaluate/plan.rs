@@ -239,7 +239,7 @@ impl Base {
             }
             Output::DcGain { output, input } => {
                 let (k, j) = (output_idx(output)?, input_idx(input)?);
-                if crate::model::assemble::relative_min_singular_value(&m.a, 1.0) < 1e-12 {
+                if crate::linalg::relative_min_singular_value(&m.a, 1.0) < 1e-12 {
                     return Err(AnalysisError::Unavailable {
                         output: name,
                         reason: "the state matrix is singular (a pole at the origin): no DC gain"

@@ -66,7 +66,7 @@ pub fn close_loop<T: Scalar>(
     let m = DMatrix::<T>::identity(nu, nu) - &k * &open.d;
     // Conditioning of M on the f64 part: algebraic loop (K D = I) makes the
     // closed loop ill-posed. 1e-10 as for the SEA residualization.
-    let rc = super::assemble::relative_min_singular_value(&m.map(|x| x.re()), 1.0);
+    let rc = crate::linalg::relative_min_singular_value(&m.map(|x| x.re()), 1.0);
     if rc.is_nan() || rc <= 1e-10 {
         return Err(ModelError::AlgebraicLoop { rcond: rc });
     }

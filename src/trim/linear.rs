@@ -180,7 +180,7 @@ pub fn trim_data(
             rhs[(i, n)] = m.cq_0;
         }
         // same conditioning test as the SEA residualization (Eq. 30)
-        let rcond = crate::model::assemble::relative_min_singular_value(&k, stiffness);
+        let rcond = crate::linalg::relative_min_singular_value(&k, stiffness);
         if rcond.is_nan() || rcond <= 1e-10 {
             return Err(TrimError::Divergence { speed, rcond });
         }
