@@ -23,6 +23,13 @@ pub enum Error {
     Blend(#[from] crate::trim::blend::BlendError),
     #[error(transparent)]
     Analysis(#[from] crate::analysis::AnalysisError),
+    /// A checked call of the façade (an unknown output, parameter or
+    /// model, an invalid setting), naming the field.
+    #[error(transparent)]
+    Call(#[from] crate::api::CallError),
+    #[error(transparent)]
+    SpeedUnit(#[from] crate::vehicle::units::UnknownSpeedUnit),
+    /// Command-line usage (an option's value out of its domain).
     #[error("{0}")]
     Usage(String),
     /// A result that is not a number: nothing was printed or written.

@@ -2,22 +2,31 @@
 //! after the mean-axis method of Gupta, Love, Kapania and Schmidt (AIAA
 //! 2018-3425), with every output differentiable in every input.
 //!
-//! Layers (each depends only on those above it):
-//! [`scalar`] → [`vehicle`] → [`model`] → [`linalg`] → [`analysis`] →
-//! [`evaluate`] (the one evaluation path) → [`study`]; [`serve`] (the
-//! JSON-lines server) and [`cli`] are front ends.
+//! The way in is the façade at the root ([`api`]): [`Aircraft`] (load,
+//! list and set parameters, evaluate outputs with exact derivatives, sweep
+//! for flutter), [`Query`], and [`Study`] (run a study file or its
+//! optimization). The command line, the JSON-lines server and the Python
+//! extension are adapters over it.
 //!
 //! ```
-//! use flexdyn::model::{assemble, ModelKind};
-//! let v = flexdyn::load("studies/maewing1.toml")?;
-//! let elastic = assemble(&v, ModelKind::Elastic)?;
-//! let modal = flexdyn::analysis::modes(&elastic)?;
-//! let sp = modal.pole("short_period").expect("identified");
-//! assert!((sp.wn - 13.94).abs() < 0.3); // paper Table 5: [13.94, 0.68]
-//! # Ok::<(), flexdyn::Error>(())
+//! use flexdyn::{Aircraft, Query};
+//! let ac = Aircraft::load("studies/maewing1.toml")?;
+//! let out = ac.evaluate(&Query::new(["short_period.wn", "short_period.zeta"]).wrt(["rigid.CM_q"]))?;
+//! let (wn, zeta) = (out.value(0)?, out.value(1)?);
+//! assert!((wn.value - 13.94).abs() < 0.3 && (zeta.value - 0.68).abs() < 0.05); // paper Table 5
+//! // d zeta / d CM_q, exact: more pitch damping, a better damped short period
+//! assert!(zeta.gradient.as_ref().is_some_and(|g| g[0] < 0.0));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! Layers, from the base (each depends only on those before it; see
+//! `docs/ARCHITECTURE.md`): [`scalar`], [`linalg`] → [`vehicle`] → [`aero`] →
+//! [`loader`] → [`model`] → [`analysis`], [`trim`] → [`evaluate`] (the one
+//! evaluation path) → [`optimize`] → [`study`], [`report`] → [`api`] (the
+//! façade) → [`serve`], `python`, `cli` (front ends).
 pub mod aero;
 pub mod analysis;
+pub mod api;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod error;
@@ -41,6 +50,7 @@ mod testutil;
 pub mod trim;
 pub mod vehicle;
 
+pub use api::{Aircraft, CallError, Evaluated, Query, Study, StudyOutcome};
 pub use error::Error;
 pub use loader::{load, parse};
 pub use scalar::Scalar;

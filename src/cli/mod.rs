@@ -307,8 +307,7 @@ pub(crate) fn split_list(s: &str) -> Vec<String> {
 
 /// Parse one model kind.
 pub(crate) fn parse_kind(s: &str) -> Result<ModelKind, Error> {
-    ModelKind::parse(s)
-        .ok_or_else(|| crate::model::ModelError::UnknownKind(crate::fmt::printable(s, 40)).into())
+    Ok(s.parse::<ModelKind>()?)
 }
 
 /// Parse a comma-separated model list.
@@ -365,11 +364,12 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             out,
         } => export::run(&file, &model, speed.as_deref(), format, out.as_deref()),
         Command::Params { file, json, csv } => {
-            let v = crate::load(&file)?;
+            let ac = crate::Aircraft::load(&file)?;
+            let v = ac.vehicle();
             if let Some(p) = &csv {
-                csv_out::write(p, &csv_out::params_csv(&v))?;
+                csv_out::write(p, &csv_out::params_csv(v))?;
             }
-            let params = v.params();
+            let params = ac.parameters();
             if json {
                 let list: Vec<serde_json::Value> = params
                     .iter()
@@ -415,7 +415,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 paths::dir_output("--plot", dir)?;
             }
             let v = crate::load(&file)?;
-            let unit = study::flutter::SpeedUnit::parse(&unit)?;
+            let unit: study::flutter::SpeedUnit = unit.parse()?;
             let method = method.parse()?;
             let doc = flutter_with_progress(&v, (from, to, step), unit, method, !json)?;
             crate::finite::check("flutter", &doc, Some(&v))?;

@@ -7,15 +7,9 @@ use std::path::Path;
 
 pub fn run(file: &Path, speeds: &str, points: usize, model: &str, json: bool) -> Result<(), Error> {
     let v = crate::load(file)?;
-    let kind = match ModelKind::parse(model) {
-        Some(k) => k,
-        None => {
-            return Err(Error::usage(format!(
-                "--model: expected sea, elastic or rigid, found `{}`",
-                crate::fmt::printable(model, 20)
-            )))
-        }
-    };
+    let kind: ModelKind = model
+        .parse()
+        .map_err(|e| Error::usage(format!("--model: {e}")))?;
     let (grid, unit) = study::trim::speed_grid(&v, speeds, points)?;
     let schedule = crate::trim::schedule(&v, kind, &grid)?;
     let doc = study::trim::trim_doc(&v, unit, &schedule);

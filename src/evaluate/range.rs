@@ -2,29 +2,28 @@
 //! `28m/s`, `30kt..150kt`.
 
 use crate::analysis::AnalysisError;
-use crate::vehicle::units::{FT, MPS_PER_KT};
+use crate::vehicle::units::{split_speed, SpeedUnit, SPEED_UNITS};
 use crate::vehicle::Units;
 use serde::{Deserialize, Serialize};
 
 /// A speed written with an optional unit suffix: `kt`/`kts`, `fps`/`ft/s`,
 /// `m/s`/`mps`; without one, the aircraft file's speed unit.
 pub fn parse_speed(text: &str, units: Units) -> Result<f64, AnalysisError> {
-    let t = text.trim();
-    let split = t
-        .find(|c: char| c.is_ascii_alphabetic() || c == '/')
-        .unwrap_or(t.len());
-    let (num, unit) = (t[..split].trim(), t[split..].trim());
+    let (num, unit) = split_speed(text);
     let to_mps = match unit {
         "" => None,
-        "kt" | "kts" | "knots" => Some(MPS_PER_KT),
-        "fps" | "ft/s" => Some(FT),
-        "m/s" | "mps" => Some(1.0),
-        other => {
-            return Err(AnalysisError::InvalidArgument(format!(
-                "speed `{text}`: unknown unit `{other}` (expected kt, fps, ft/s, m/s or mps; none = the file's {})",
-                units.speed()
-            )))
-        }
+        other => Some(
+            other
+                .parse::<SpeedUnit>()
+                .map_err(|_| {
+                    AnalysisError::InvalidArgument(format!(
+                        "speed `{text}`: unknown unit `{other}` (expected {SPEED_UNITS}; none = \
+                         the file's {})",
+                        units.speed()
+                    ))
+                })?
+                .mps(),
+        ),
     };
     let x: f64 = num.parse().map_err(|_| {
         AnalysisError::InvalidArgument(format!(
@@ -97,7 +96,7 @@ impl SpeedRange {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vehicle::units::FPS_PER_KT;
+    use crate::vehicle::units::{FPS_PER_KT, FT, MPS_PER_KT};
 
     #[test]
     fn speeds_and_ranges_in_file_units() {
@@ -106,6 +105,20 @@ mod tests {
         assert!((parse_speed("10 m/s", Units::Us).unwrap() - 10.0 / FT).abs() < 1e-12);
         assert!((parse_speed("10fps", Units::Si).unwrap() - 3.048).abs() < 1e-12);
         assert!((parse_speed("1kt", Units::Si).unwrap() - MPS_PER_KT).abs() < 1e-15);
+        // one grammar with the study's speed units: any case, `knot` too
+        for (t, kt) in [
+            ("2 KT", 2.0),
+            ("2Knots", 2.0),
+            ("1 knot", 1.0),
+            ("3kts", 3.0),
+        ] {
+            assert!(
+                (parse_speed(t, Units::Si).unwrap() - kt * MPS_PER_KT).abs() < 1e-15,
+                "{t}"
+            );
+        }
+        assert!((parse_speed("10 M/S", Units::Si).unwrap() - 10.0).abs() < 1e-15);
+        assert!((parse_speed("10 FT/S", Units::Us).unwrap() - 10.0).abs() < 1e-15);
         let r = SpeedRange::parse("30kt..150kt", Units::Us).unwrap();
         assert!(
             (r.from - 30.0 * FPS_PER_KT).abs() < 1e-12 && (r.to - 150.0 * FPS_PER_KT).abs() < 1e-12

@@ -93,7 +93,10 @@ impl ModelKind {
             ModelKind::Sea => "Static-elastically adjusted",
         }
     }
-    pub fn parse(s: &str) -> Option<ModelKind> {
+    /// The kind a name means (case-insensitive; `full`, `fully_elastic`
+    /// and `static_elastic` are aliases), if any; [`str::parse`] gives the
+    /// typed error.
+    fn from_name(s: &str) -> Option<ModelKind> {
         match s.to_ascii_lowercase().as_str() {
             "rigid" => Some(ModelKind::Rigid),
             "elastic" | "full" | "fully_elastic" => Some(ModelKind::Elastic),
@@ -103,12 +106,60 @@ impl ModelKind {
     }
 }
 
-/// Parses the names [`ModelKind::parse`] accepts (case-insensitive), with a
-/// typed error naming the valid kinds.
+/// Parses `rigid`, `elastic` and `sea` (case-insensitive; `full`,
+/// `fully_elastic` and `static_elastic` too), with a typed error naming the
+/// valid kinds.
 impl std::str::FromStr for ModelKind {
     type Err = ModelError;
     fn from_str(s: &str) -> Result<Self, ModelError> {
-        ModelKind::parse(s).ok_or_else(|| ModelError::UnknownKind(crate::fmt::printable(s, 40)))
+        ModelKind::from_name(s.trim())
+            .ok_or_else(|| ModelError::UnknownKind(crate::fmt::printable(s, 40)))
+    }
+}
+
+/// A selection of model kinds as a list writes it (`rigid,sea`, `all`):
+/// `all` selects every kind, it is not a kind. Duplicates are dropped, the
+/// order of first mention kept.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Selection {
+    pub kinds: Vec<ModelKind>,
+    /// `all` was given: a caller skips, with a note, a kind that does not
+    /// apply (the SEA model of a rigid-only aircraft) instead of failing.
+    pub all: bool,
+}
+
+impl Selection {
+    /// From list items, each a kind or `all`.
+    pub fn from_items<S: AsRef<str>>(items: &[S]) -> Result<Self, ModelError> {
+        let mut sel = Selection {
+            kinds: Vec::new(),
+            all: false,
+        };
+        for s in items {
+            let s = s.as_ref().trim();
+            let kinds = if s.eq_ignore_ascii_case("all") {
+                sel.all = true;
+                ModelKind::ALL.to_vec()
+            } else {
+                vec![ModelKind::from_name(s)
+                    .ok_or_else(|| ModelError::UnknownKinds(crate::fmt::printable(s, 40)))?]
+            };
+            for k in kinds {
+                if !sel.kinds.contains(&k) {
+                    sel.kinds.push(k);
+                }
+            }
+        }
+        Ok(sel)
+    }
+}
+
+/// A comma-separated list (`rigid,sea`, `all`).
+impl std::str::FromStr for Selection {
+    type Err = ModelError;
+    fn from_str(s: &str) -> Result<Self, ModelError> {
+        let items: Vec<&str> = s.split(',').filter(|t| !t.trim().is_empty()).collect();
+        Selection::from_items(&items)
     }
 }
 
@@ -183,5 +234,24 @@ mod kind_tests {
         let e = "all".parse::<ModelKind>().unwrap_err();
         assert_eq!(e, ModelError::UnknownKind("all".into()));
         assert!(e.to_string().contains("expected rigid, elastic or sea"));
+    }
+
+    #[test]
+    fn all_is_a_selection_of_every_kind_not_a_kind() {
+        let s: Selection = "sea, all,rigid".parse().unwrap();
+        assert!(s.all);
+        // first mention first, no duplicates
+        assert_eq!(
+            s.kinds,
+            [ModelKind::Sea, ModelKind::Rigid, ModelKind::Elastic]
+        );
+        let s: Selection = "Rigid,sea,rigid".parse().unwrap();
+        assert_eq!(
+            (s.kinds, s.all),
+            (vec![ModelKind::Rigid, ModelKind::Sea], false)
+        );
+        let e = "rigid,flexible".parse::<Selection>().unwrap_err();
+        assert_eq!(e, ModelError::UnknownKinds("flexible".into()));
+        assert!(e.to_string().contains("sea or all"));
     }
 }

@@ -2,8 +2,8 @@
 //! argument (`set.mass.iyy`, `designs[3]`) as the server's do.
 
 use super::py_err;
+use crate::api::CallError;
 use crate::evaluate::split_top_level;
-use crate::serve::ServeError;
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -27,7 +27,7 @@ pub(super) fn set_arg(
     let dict = obj.cast::<PyDict>().map_err(|_| {
         py_err(
             py,
-            &ServeError::bad_request(
+            &CallError::bad_request(
                 format!("`{field}`: expected a dict of parameter names and numbers"),
                 field,
             ),
@@ -38,7 +38,7 @@ pub(super) fn set_arg(
             let name: String = k.extract().map_err(|_| {
                 py_err(
                     py,
-                    &ServeError::bad_request(
+                    &CallError::bad_request(
                         format!("`{field}`: parameter names must be strings, found {k}"),
                         field,
                     ),
@@ -47,7 +47,7 @@ pub(super) fn set_arg(
             let value: f64 = v.extract().map_err(|_| {
                 py_err(
                     py,
-                    &ServeError::bad_request(
+                    &CallError::bad_request(
                         format!(
                             "`{field}.{name}`: expected a number, found {}",
                             v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
@@ -86,7 +86,7 @@ pub(super) fn designs_arg(
         Err(_) => obj.extract::<Vec<Vec<f64>>>().map_err(|_| {
             py_err(
                 py,
-                &ServeError::bad_request(
+                &CallError::bad_request(
                     "`designs`: with `names`, expected a 2-D float array (one row per design)",
                     "designs",
                 ),
@@ -99,7 +99,7 @@ pub(super) fn designs_arg(
             if row.len() != names.len() {
                 return Err(py_err(
                     py,
-                    &ServeError::bad_request(
+                    &CallError::bad_request(
                         format!(
                             "`designs[{k}]`: expected {} values (one per name), found {}",
                             names.len(),

@@ -1,14 +1,14 @@
 //! The Python extension module `flexdyn._flexdyn` (cargo feature `python`,
 //! built by maturin from `python/`): `Aircraft` with `load`, `params`,
 //! `evaluate` and `evaluate_batch` over the same checked call as the
-//! server ([`crate::serve::Call`]), numpy arrays out, errors raised as
+//! server ([`crate::api::Call`]), numpy arrays out, errors raised as
 //! `flexdyn.FlexdynError` with the server's `kind`, `message` and `field`.
 
 mod args;
 
+use crate::api::{Call, CallError, CallSpec, Outcome, SetLayer};
 use crate::evaluate::output_names;
 use crate::model::ModelKind;
-use crate::serve::{Call, CallSpec, Outcome, ServeError, SetLayer};
 use crate::vehicle::{self, Vehicle};
 use args::{designs_arg, outputs_arg, set_arg};
 use numpy::ndarray::{Array2, Array3};
@@ -21,7 +21,7 @@ use rayon::prelude::*;
 static ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// A `flexdyn.FlexdynError(message, kind, field)`.
-pub(crate) fn py_err(py: Python<'_>, e: &ServeError) -> PyErr {
+pub(crate) fn py_err(py: Python<'_>, e: &CallError) -> PyErr {
     let made = ERROR
         .import(py, "flexdyn._errors", "FlexdynError")
         .and_then(|t| t.call1((e.message.clone(), e.kind.clone(), e.field.clone())));
@@ -42,20 +42,13 @@ pub struct Aircraft {
 }
 
 fn kind_arg(py: Python<'_>, model: &str) -> PyResult<ModelKind> {
-    ModelKind::parse(model).ok_or_else(|| {
-        py_err(
-            py,
-            &ServeError::new(
-                "unknown_name",
-                format!("unknown model `{model}`; expected rigid, elastic or sea"),
-                Some("model".into()),
-            ),
-        )
-    })
+    model
+        .parse::<ModelKind>()
+        .map_err(|e| py_err(py, &CallError::model_kind(&e, "model")))
 }
 
 /// One design's outcome, or why the design could not be evaluated.
-type DesignResult = Result<Outcome, ServeError>;
+type DesignResult = Result<Outcome, CallError>;
 
 impl Aircraft {
     fn call(&self, py: Python<'_>, spec: &CallSpec) -> PyResult<Call> {
@@ -77,7 +70,7 @@ impl Aircraft {
         .map_err(|e| {
             py_err(
                 py,
-                &ServeError::new(
+                &CallError::new(
                     "input",
                     format!("{file}: cannot read the file: {e}"),
                     Some("path".into()),
@@ -85,7 +78,7 @@ impl Aircraft {
             )
         })?;
         let vehicle = crate::parse(&file, &text, vehicle::file::format_of(&path))
-            .map_err(|e| py_err(py, &ServeError::input(&e, "path", false)))?;
+            .map_err(|e| py_err(py, &CallError::input(&e, "path", false)))?;
         Ok(Aircraft {
             vehicle,
             text,
@@ -99,7 +92,7 @@ impl Aircraft {
     #[pyo3(signature = (text, name = "<string>"))]
     fn loads(py: Python<'_>, text: String, name: &str) -> PyResult<Self> {
         let vehicle = crate::parse(name, &text, None)
-            .map_err(|e| py_err(py, &ServeError::input(&e, "text", true)))?;
+            .map_err(|e| py_err(py, &CallError::input(&e, "text", true)))?;
         Ok(Aircraft {
             vehicle,
             text,
@@ -152,11 +145,11 @@ impl Aircraft {
                             match d.registry_index(n) {
                                 Err(e) => py_err(
                                     py,
-                                    &ServeError::analysis(&e, Some(format!("names[{i}]"))),
+                                    &CallError::analysis(&e, Some(format!("names[{i}]"))),
                                 ),
                                 Ok(_) => py_err(
                                     py,
-                                    &ServeError::new("internal", format!("`{n}` not found"), None),
+                                    &CallError::new("internal", format!("`{n}` not found"), None),
                                 ),
                             }
                         })
@@ -189,7 +182,7 @@ impl Aircraft {
     #[pyo3(signature = (model = "elastic"))]
     fn outputs(&self, py: Python<'_>, model: &str) -> PyResult<Vec<String>> {
         let kind = kind_arg(py, model)?;
-        output_names(&self.vehicle, kind).map_err(|e| py_err(py, &ServeError::analysis(&e, None)))
+        output_names(&self.vehicle, kind).map_err(|e| py_err(py, &CallError::analysis(&e, None)))
     }
 
     /// Values and exact derivatives: `(values, jacobian)` (jacobian
@@ -246,7 +239,7 @@ impl Aircraft {
                 .flat_map(|o| o.gradient.iter().copied())
                 .collect();
             let a = Array2::from_shape_vec((entries.len(), wrt.len()), flat)
-                .map_err(|e| py_err(py, &ServeError::new("internal", e.to_string(), None)))?;
+                .map_err(|e| py_err(py, &CallError::new("internal", e.to_string(), None)))?;
             a.into_pyarray(py).into_any()
         };
         if !hessian {
@@ -299,7 +292,7 @@ impl Aircraft {
             other => {
                 return Err(py_err(
                     py,
-                    &ServeError::new(
+                    &CallError::new(
                         "invalid_argument",
                         format!("errors=`{other}`: expected \"raise\" or \"return\""),
                         Some("errors".into()),
@@ -360,7 +353,7 @@ impl Aircraft {
                 .build()
                 .map(|pool| pool.install(run))
                 .map_err(|e| {
-                    ServeError::new(
+                    CallError::new(
                         "invalid_argument",
                         format!("threads: {e}"),
                         Some("threads".into()),
@@ -373,8 +366,8 @@ impl Aircraft {
         let mut jac = Array3::from_elem((n, m, k), f64::NAN);
         let mut failures: Vec<Bound<'py, PyAny>> = Vec::new();
         for (d, r) in results.iter().enumerate() {
-            let fail = |e: &ServeError, out: Option<usize>| -> PyResult<Bound<'py, PyAny>> {
-                let e = ServeError {
+            let fail = |e: &CallError, out: Option<usize>| -> PyResult<Bound<'py, PyAny>> {
+                let e = CallError {
                     message: format!("design {d}: {}", e.message),
                     ..e.clone()
                 };

@@ -284,13 +284,9 @@ impl Server {
         let v = &self.sessions.get(&req.session)?.vehicle;
         let kind = match req.model.as_deref() {
             None => ModelKind::Elastic,
-            Some(m) => ModelKind::parse(m).ok_or_else(|| {
-                ServeError::new(
-                    "unknown_name",
-                    format!("unknown model `{m}`; expected rigid, elastic or sea"),
-                    Some("model".into()),
-                )
-            })?,
+            Some(m) => m
+                .parse::<ModelKind>()
+                .map_err(|e| ServeError::model_kind(&e, "model"))?,
         };
         let m = crate::model::assemble(v, kind)
             .map_err(|e| ServeError::new("model", e.to_string(), None))?;

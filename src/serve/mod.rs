@@ -32,13 +32,21 @@
 //! entry of `results`; whatever is common (session, outputs, wrt, model,
 //! range, the common `set`) fails the request.
 
-pub mod call;
 pub mod dispatch;
-pub mod error;
 pub mod protocol;
 pub mod session;
 
-pub use call::{Call, CallSpec, Outcome, SetLayer};
+/// The checked call lives in the façade ([`crate::api`]), which the Python
+/// extension shares; the server answers its errors as they are.
+pub mod call {
+    pub use crate::api::call::*;
+}
+/// The error answered to a client: the façade's [`crate::api::CallError`].
+pub mod error {
+    pub use crate::api::error::{join, CallError as ServeError};
+}
+
+pub use crate::api::{Call, CallSpec, Outcome, SetLayer};
 pub use dispatch::Server;
 pub use error::ServeError;
 

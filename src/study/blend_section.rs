@@ -102,8 +102,7 @@ impl BlendSpec {
         study_dir: &Path,
     ) -> Result<(BlendSectionDoc, String), Error> {
         let veh = &*super::section_vehicle(v, study_dir, self.aircraft.as_deref())?;
-        let kind = ModelKind::parse(&self.model)
-            .ok_or_else(|| crate::model::ModelError::UnknownKind(self.model.clone()))?;
+        let kind: ModelKind = self.model.parse()?;
         if let Some(s) = self.speed {
             crate::vehicle::plausible::check_speed(veh, s)
                 .map_err(|m| Error::usage(format!("speed: {m}")))?;

@@ -413,7 +413,7 @@ impl FlutterSpec {
         &self,
         v: &Vehicle<f64>,
     ) -> Result<(FlutterDoc, String, Vec<super::Comparison>), Error> {
-        let unit = SpeedUnit::parse(&self.unit)?;
+        let unit: SpeedUnit = self.unit.parse()?;
         let method: Method = self.method.parse()?;
         let doc = flutter_doc_with(
             v,

@@ -186,24 +186,8 @@ pub fn parse_kinds(list: &[String]) -> Result<Vec<ModelKind>, Error> {
 /// model of a rigid-only aircraft, a model without a requested output)
 /// instead of failing. Duplicates are dropped.
 pub fn parse_model_list(list: &[String]) -> Result<(Vec<ModelKind>, bool), Error> {
-    let mut out = Vec::new();
-    let mut all = false;
-    for s in list {
-        let kinds: Vec<ModelKind> = if s.trim().eq_ignore_ascii_case("all") {
-            all = true;
-            ModelKind::ALL.to_vec()
-        } else {
-            vec![ModelKind::parse(s.trim()).ok_or_else(|| {
-                crate::model::ModelError::UnknownKinds(crate::fmt::printable(s, 40))
-            })?]
-        };
-        for k in kinds {
-            if !out.contains(&k) {
-                out.push(k);
-            }
-        }
-    }
-    Ok((out, all))
+    let s = crate::model::Selection::from_items(list)?;
+    Ok((s.kinds, s.all))
 }
 
 /// The vehicle of a study section: its own `aircraft` file (relative to the
@@ -298,7 +282,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
     let vehicle = crate::load(&aircraft)?;
     if let Some(a) = &study.analyze {
         for (k, s) in &a.speed {
-            if ModelKind::parse(k).is_none() {
+            if k.parse::<ModelKind>().is_err() {
                 return Err(field(
                     format!("analyze.speed.{}", crate::fmt::printable(k, 40)),
                     "expected a model kind: rigid, elastic or sea".into(),
@@ -318,9 +302,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<LoadedStudy, Error> {
 /// One `[[transfer]]` entry's model kind, speed and names, as
 /// `transfer::run` will use them.
 fn check_transfer(v: &Vehicle<f64>, t: &transfer::TransferSpec) -> Result<(), Error> {
-    let kind = ModelKind::parse(&t.model).ok_or_else(|| {
-        crate::model::ModelError::UnknownKind(crate::fmt::printable(&t.model, 40))
-    })?;
+    let kind: ModelKind = t.model.parse()?;
     if let Some(x) = t.speed {
         crate::vehicle::plausible::check_speed(v, x)
             .map_err(|m| Error::usage(format!("speed: {m}")))?;

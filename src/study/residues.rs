@@ -152,8 +152,7 @@ impl ResiduesSpec {
         study_dir: &std::path::Path,
     ) -> Result<(ResiduesDoc, String, Vec<super::Comparison>), Error> {
         let veh = &*super::section_vehicle(v, study_dir, self.aircraft.as_deref())?;
-        let kind = ModelKind::parse(&self.model)
-            .ok_or_else(|| crate::model::ModelError::UnknownKind(self.model.clone()))?;
+        let kind: ModelKind = self.model.parse()?;
         let doc = residues_doc(veh, kind, self.speed, &self.output, &self.inputs)?;
         let mut md = format!(
             "## Impulse residues\n\n`|R_kij| = |(c_k v_i)(w_i b_j)|` (paper Eq. 46) of `{}` per rad of \

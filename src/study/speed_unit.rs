@@ -3,63 +3,10 @@
 //! never reported in ft/s).
 
 use crate::fmt::sig;
-use crate::vehicle::units::FT;
-use crate::vehicle::{Units, Vehicle};
+use crate::vehicle::Vehicle;
 use crate::Error;
-use serde::Serialize;
 
-/// The speed unit of a flutter sweep's inputs and outputs, or of a
-/// `--speed` suffix.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SpeedUnit {
-    /// Knots (the paper's unit).
-    Kt,
-    /// Feet per second.
-    Fps,
-    /// Metres per second.
-    Mps,
-}
-
-/// The spellings [`SpeedUnit::parse`] accepts, for messages.
-pub const SPEED_UNITS: &str = "kt (kts, knots), fps (ft/s), m/s (mps)";
-
-impl SpeedUnit {
-    /// `kt`/`kts`/`knots`, `fps`/`ft/s`, `m/s`/`mps` (any case), for US and
-    /// SI aircraft alike.
-    pub fn parse(s: &str) -> Result<Self, Error> {
-        Self::from_name(s).ok_or_else(|| {
-            Error::usage(format!(
-                "speed unit: expected {SPEED_UNITS}, found `{}`",
-                crate::fmt::printable(s.trim(), 20)
-            ))
-        })
-    }
-    fn from_name(s: &str) -> Option<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "kt" | "kts" | "knots" | "knot" => Some(SpeedUnit::Kt),
-            "fps" | "ft/s" => Some(SpeedUnit::Fps),
-            "m/s" | "mps" => Some(SpeedUnit::Mps),
-            _ => None,
-        }
-    }
-    pub fn label(self) -> &'static str {
-        match self {
-            SpeedUnit::Kt => "kt",
-            SpeedUnit::Fps => "ft/s",
-            SpeedUnit::Mps => "m/s",
-        }
-    }
-    /// File speed units per one of this unit.
-    pub fn to_file(self, units: Units) -> f64 {
-        match (self, units) {
-            (SpeedUnit::Kt, u) => u.speed_per_kt(),
-            (SpeedUnit::Fps, Units::Us) | (SpeedUnit::Mps, Units::Si) => 1.0,
-            (SpeedUnit::Fps, Units::Si) => FT,
-            (SpeedUnit::Mps, Units::Us) => 1.0 / FT,
-        }
-    }
-}
+pub use crate::vehicle::units::{SpeedUnit, UnknownSpeedUnit, SPEED_UNITS};
 
 /// Check a sweep `from..to` by `step` in `unit` before converting it: the
 /// message quotes the numbers as typed.
@@ -87,14 +34,11 @@ pub fn check_sweep(from: f64, to: f64, step: f64, unit: SpeedUnit) -> Result<(),
 /// unit typed. Returns file units.
 pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
     let t = s.trim();
-    let split = t
-        .find(|c: char| c.is_ascii_alphabetic() || c == '/')
-        .unwrap_or(t.len());
-    let (num, suffix) = (t[..split].trim(), t[split..].trim());
+    let (num, suffix) = crate::vehicle::units::split_speed(t);
     let unit = if suffix.is_empty() {
         None
     } else {
-        Some(SpeedUnit::from_name(suffix).ok_or_else(|| {
+        Some(suffix.parse::<SpeedUnit>().map_err(|_| {
             Error::usage(format!(
                 "--speed: unknown unit `{}` in `{}` (expected {SPEED_UNITS}, or no unit for the \
                  file's {})",
@@ -128,6 +72,7 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::units::{Units, FT};
 
     #[test]
     fn units_convert_both_ways() {
@@ -135,10 +80,10 @@ mod tests {
         assert!((SpeedUnit::Mps.to_file(Units::Us) * FT - 1.0).abs() < 1e-15);
         assert!((SpeedUnit::Fps.to_file(Units::Si) - FT).abs() < 1e-15);
         assert!((SpeedUnit::Kt.to_file(Units::Si) - 1852.0 / 3600.0).abs() < 1e-15);
-        for s in ["m/s", "MPS", "kt", "knots", "ft/s", "fps"] {
-            assert!(SpeedUnit::parse(s).is_ok(), "{s}");
+        for s in ["m/s", "MPS", "kt", "knots", "Knot", "KTS", "ft/s", "FPS"] {
+            assert!(s.parse::<SpeedUnit>().is_ok(), "{s}");
         }
-        assert!(SpeedUnit::parse("mph").is_err());
+        assert!("mph".parse::<SpeedUnit>().is_err());
         let e = check_sweep(100.0, 50.0, 0.5, SpeedUnit::Kt)
             .unwrap_err()
             .to_string();

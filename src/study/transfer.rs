@@ -47,8 +47,7 @@ pub fn run(v: &Vehicle<f64>, specs: &[TransferSpec]) -> Result<(Vec<TransferDoc>
     let mut docs = Vec::new();
     let mut rows = Vec::new();
     for s in specs {
-        let kind = ModelKind::parse(&s.model)
-            .ok_or_else(|| crate::model::ModelError::UnknownKind(s.model.clone()))?;
+        let kind: ModelKind = s.model.parse()?;
         let veh = s.speed.map(|x| v.at_speed(x)).unwrap_or_else(|| v.clone());
         let m = assemble(&veh, kind)?;
         let tf = transfer_function(&m, &s.output, &s.input)?;

@@ -62,7 +62,7 @@ pub fn speed_grid(
     let unit = if suffix.trim().is_empty() {
         None
     } else {
-        Some(SpeedUnit::parse(suffix)?)
+        Some(suffix.parse::<SpeedUnit>()?)
     };
     let speeds = r.grid(points);
     for &s in &speeds {

@@ -116,6 +116,79 @@ pub enum RateConvention {
     PerQhat,
 }
 
+/// A speed unit as users write it in ranges, `--speed` values, sweeps and
+/// study sections (`60kt`, `30 m/s`, `100fps`): the one speed grammar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpeedUnit {
+    /// Knots (the paper's unit).
+    Kt,
+    /// Feet per second.
+    Fps,
+    /// Metres per second.
+    Mps,
+}
+
+/// The spellings [`SpeedUnit`] parses, for messages.
+pub const SPEED_UNITS: &str = "kt (kts, knot, knots), fps (ft/s), m/s (mps)";
+
+/// A speed unit that is none of [`SPEED_UNITS`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("speed unit: expected {SPEED_UNITS}, found `{0}`")]
+pub struct UnknownSpeedUnit(pub String);
+
+/// `kt`/`kts`/`knot`/`knots`, `fps`/`ft/s`, `m/s`/`mps`, in any case, for
+/// US and SI aircraft alike.
+impl std::str::FromStr for SpeedUnit {
+    type Err = UnknownSpeedUnit;
+    fn from_str(s: &str) -> Result<Self, UnknownSpeedUnit> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "kt" | "kts" | "knot" | "knots" => Ok(SpeedUnit::Kt),
+            "fps" | "ft/s" => Ok(SpeedUnit::Fps),
+            "m/s" | "mps" => Ok(SpeedUnit::Mps),
+            _ => Err(UnknownSpeedUnit(crate::fmt::printable(s.trim(), 20))),
+        }
+    }
+}
+
+impl SpeedUnit {
+    pub fn label(self) -> &'static str {
+        match self {
+            SpeedUnit::Kt => "kt",
+            SpeedUnit::Fps => "ft/s",
+            SpeedUnit::Mps => "m/s",
+        }
+    }
+    /// Metres per second per one of this unit.
+    pub fn mps(self) -> f64 {
+        match self {
+            SpeedUnit::Kt => MPS_PER_KT,
+            SpeedUnit::Fps => FT,
+            SpeedUnit::Mps => 1.0,
+        }
+    }
+    /// File speed units per one of this unit.
+    pub fn to_file(self, units: Units) -> f64 {
+        match (self, units) {
+            (SpeedUnit::Kt, u) => u.speed_per_kt(),
+            (SpeedUnit::Fps, Units::Us) | (SpeedUnit::Mps, Units::Si) => 1.0,
+            (SpeedUnit::Fps, Units::Si) => FT,
+            (SpeedUnit::Mps, Units::Us) => 1.0 / FT,
+        }
+    }
+}
+
+/// A speed as written, split into its number text and its unit text
+/// (`"60 kt"` -> `("60", "kt")`, `"92.3"` -> `("92.3", "")`): the unit
+/// starts at the first letter or `/`.
+pub fn split_speed(text: &str) -> (&str, &str) {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| c.is_ascii_alphabetic() || c == '/')
+        .unwrap_or(t.len());
+    (t[..split].trim(), t[split..].trim())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -191,7 +191,7 @@ impl OptimizeSpec {
     /// Check the section against `v` and build the problem. `file` names
     /// the study file in errors.
     pub fn build(&self, file: &str, v: &Vehicle<f64>) -> Result<Built, crate::Error> {
-        let model = ModelKind::parse(&self.model).ok_or_else(|| {
+        let model = self.model.parse::<ModelKind>().map_err(|_| {
             field(
                 file,
                 "model",

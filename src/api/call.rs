@@ -1,10 +1,9 @@
-//! One evaluation call as the server and the Python package make it: the
+//! One evaluation call as the façade, the server and the Python package make it: the
 //! caller's strings checked field by field, a [`Design`] built from `wrt`
-//! and `set`, and [`evaluate`] run, every failure a [`ServeError`] that
+//! and `set`, and [`evaluate`] run, every failure a [`CallError`] that
 //! names the request field (`outputs[1]`, `wrt[0]`, `set.mass.iyy`).
 
-use super::error::{join, ServeError};
-use crate::analysis::AnalysisError;
+use super::error::{join, CallError};
 use crate::evaluate::{
     evaluate, parse_speed, Derivatives, Design, Output, OutputValue, Request, SpeedRange,
 };
@@ -46,13 +45,13 @@ pub struct Outcome {
     /// Flight speed and density of the evaluated model (file units).
     pub speed: f64,
     pub density: f64,
-    pub entries: Vec<Result<OutputValue, ServeError>>,
+    pub entries: Vec<Result<OutputValue, CallError>>,
 }
 
 impl Outcome {
     /// All outputs, or the first failing output's error (the strict rule
     /// of `evaluate`: an optimizer gets a complete answer or an error).
-    pub fn strict(&self) -> Result<Vec<&OutputValue>, ServeError> {
+    pub fn strict(&self) -> Result<Vec<&OutputValue>, CallError> {
         self.entries
             .iter()
             .map(|e| e.as_ref().map_err(Clone::clone))
@@ -60,22 +59,11 @@ impl Outcome {
     }
 }
 
-fn unknown_model(name: &str) -> ServeError {
-    ServeError::analysis(
-        &AnalysisError::UnknownName {
-            what: "model",
-            name: name.to_string(),
-            expected: "expected rigid, elastic or sea".into(),
-        },
-        Some("model".into()),
-    )
-}
-
 impl Call {
     /// Check `spec` against the vehicle `v` (its units and registry).
-    pub fn new(v: &Vehicle<f64>, spec: &CallSpec) -> Result<Call, ServeError> {
+    pub fn new(v: &Vehicle<f64>, spec: &CallSpec) -> Result<Call, CallError> {
         if spec.outputs.is_empty() {
-            return Err(ServeError::bad_request(
+            return Err(CallError::bad_request(
                 "give at least one output, e.g. [\"short_period.zeta\"]",
                 "outputs",
             ));
@@ -86,24 +74,23 @@ impl Call {
             .enumerate()
             .map(|(i, s)| {
                 s.parse::<Output>()
-                    .map_err(|e| ServeError::analysis(&e, Some(format!("outputs[{i}]"))))
+                    .map_err(|e| CallError::analysis(&e, Some(format!("outputs[{i}]"))))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let model = match spec.model {
             None => ModelKind::Elastic,
-            Some(m) => match ModelKind::parse(m) {
-                Some(k) => k,
-                None => return Err(unknown_model(m)),
-            },
+            Some(m) => m
+                .parse::<ModelKind>()
+                .map_err(|e| CallError::model_kind(&e, "model"))?,
         };
         let range = spec
             .range
             .map(|r| SpeedRange::parse(r, v.units))
             .transpose()
-            .map_err(|e| ServeError::analysis(&e, Some("range".into())))?;
+            .map_err(|e| CallError::analysis(&e, Some("range".into())))?;
         if range.is_none() {
             if let Some(o) = outputs.iter().find(|o| o.needs_range()) {
-                return Err(ServeError::new(
+                return Err(CallError::new(
                     "invalid_argument",
                     format!("output `{o}` needs a speed range, e.g. \"range\": \"30kt..150kt\""),
                     Some("range".into()),
@@ -114,9 +101,9 @@ impl Call {
             None => None,
             Some(s) => {
                 let x = parse_speed(s, v.units)
-                    .map_err(|e| ServeError::analysis(&e, Some("step".into())))?;
+                    .map_err(|e| CallError::analysis(&e, Some("step".into())))?;
                 if x <= 0.0 {
-                    return Err(ServeError::new(
+                    return Err(CallError::new(
                         "invalid_argument",
                         format!("step `{s}`: expected a positive speed step"),
                         Some("step".into()),
@@ -129,9 +116,9 @@ impl Call {
         for (i, name) in spec.wrt.iter().enumerate() {
             probe
                 .registry_index(name)
-                .map_err(|e| ServeError::analysis(&e, Some(format!("wrt[{i}]"))))?;
+                .map_err(|e| CallError::analysis(&e, Some(format!("wrt[{i}]"))))?;
             if spec.wrt[..i].contains(name) {
-                return Err(ServeError::new(
+                return Err(CallError::new(
                     "invalid_argument",
                     format!("`{name}` appears twice in wrt"),
                     Some(format!("wrt[{i}]")),
@@ -139,7 +126,7 @@ impl Call {
             }
         }
         if spec.hessian && spec.wrt.is_empty() {
-            return Err(ServeError::new(
+            return Err(CallError::new(
                 "invalid_argument",
                 "second derivatives need variables: give wrt",
                 Some("hessian".into()),
@@ -162,13 +149,13 @@ impl Call {
     /// The design at `base` with the `wrt` variables and the `set` layers
     /// applied in order; the changed vehicle is validated again (positive
     /// mass, damping in [0, 1), ...).
-    pub fn design(&self, base: &Vehicle<f64>, layers: &[SetLayer]) -> Result<Design, ServeError> {
+    pub fn design(&self, base: &Vehicle<f64>, layers: &[SetLayer]) -> Result<Design, CallError> {
         let mut d = Design::with_variables(base.clone(), &self.wrt)
-            .map_err(|e| ServeError::analysis(&e, Some("wrt".into())))?;
+            .map_err(|e| CallError::analysis(&e, Some("wrt".into())))?;
         for layer in layers {
             for (name, value) in layer.values {
                 d.set(name, *value)
-                    .map_err(|e| ServeError::analysis(&e, Some(join(&layer.field, name))))?;
+                    .map_err(|e| CallError::analysis(&e, Some(join(&layer.field, name))))?;
             }
         }
         if let Err((path, message)) = validate(d.vehicle()) {
@@ -177,7 +164,7 @@ impl Call {
                 .rev()
                 .find(|l| l.values.iter().any(|(n, _)| *n == path))
                 .map_or_else(|| path.clone(), |l| join(&l.field, &path));
-            return Err(ServeError::new(
+            return Err(CallError::new(
                 "invalid_argument",
                 format!("parameter `{path}`: {message}"),
                 Some(field),
@@ -188,8 +175,8 @@ impl Call {
 
     /// Evaluate at `design`. The outer error is for a design whose model
     /// cannot be built or decomposed; per-output errors name `outputs[i]`.
-    pub fn run(&self, design: &Design) -> Result<Outcome, ServeError> {
-        let e = evaluate(design, &self.request).map_err(|e| ServeError::analysis(&e, None))?;
+    pub fn run(&self, design: &Design) -> Result<Outcome, CallError> {
+        let e = evaluate(design, &self.request).map_err(|e| CallError::analysis(&e, None))?;
         let entries = e
             .results
             .into_iter()
@@ -207,7 +194,7 @@ impl Call {
                     }
                     Ok(out)
                 }
-                Err(err) => Err(ServeError::analysis(&err, Some(format!("outputs[{i}]")))),
+                Err(err) => Err(CallError::analysis(&err, Some(format!("outputs[{i}]")))),
             })
             .collect();
         Ok(Outcome {

@@ -1,11 +1,13 @@
-//! The error a client gets: a stable machine word (`kind`), a message that
-//! says what was wrong, and the request field it concerns.
+//! The error a caller of the façade gets (and the server and the Python
+//! package pass on): a stable machine word (`kind`), a message that says
+//! what was wrong, and the request field it concerns.
 
 use crate::analysis::AnalysisError;
 use crate::vehicle::InputError;
 use serde::Serialize;
 
-/// An error answered to a client (`{"kind", "message", "field"}`).
+/// An error of one checked call (`{"kind", "message", "field"}` in the
+/// server's answers; `flexdyn.FlexdynError` in Python).
 ///
 /// `kind` is one of the [`AnalysisError::kind`] words (`unknown_name`,
 /// `bad_output`, `invalid_argument`, `no_derivative`, `unavailable`,
@@ -15,7 +17,7 @@ use serde::Serialize;
 /// `input` (an aircraft file or document that does not load), `internal`
 /// (a bug: the server caught a panic; please report it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ServeError {
+pub struct CallError {
     pub kind: String,
     pub message: String,
     /// Path of the offending request field (`outputs[1]`, `set.mass.iyy`,
@@ -23,17 +25,17 @@ pub struct ServeError {
     pub field: Option<String>,
 }
 
-impl std::fmt::Display for ServeError {
+impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.message)
     }
 }
 
-impl std::error::Error for ServeError {}
+impl std::error::Error for CallError {}
 
-impl ServeError {
+impl CallError {
     pub fn new(kind: &str, message: impl Into<String>, field: Option<String>) -> Self {
-        ServeError {
+        CallError {
             kind: kind.to_string(),
             message: message.into(),
             field,
@@ -42,12 +44,17 @@ impl ServeError {
 
     /// A malformed request (missing or mistyped field).
     pub fn bad_request(message: impl Into<String>, field: impl Into<String>) -> Self {
-        ServeError::new("bad_request", message, Some(field.into()))
+        CallError::new("bad_request", message, Some(field.into()))
+    }
+
+    /// An unknown model kind in `field`.
+    pub fn model_kind(e: &crate::model::ModelError, field: &str) -> Self {
+        CallError::new("unknown_name", e.to_string(), Some(field.to_string()))
     }
 
     /// An analysis error about `field`.
     pub fn analysis(e: &AnalysisError, field: Option<String>) -> Self {
-        ServeError::new(e.kind(), e.to_string(), field)
+        CallError::new(e.kind(), e.to_string(), field)
     }
 
     /// An aircraft file or document that does not load; `field` is the
@@ -63,12 +70,12 @@ impl ServeError {
             }
             _ => field.to_string(),
         };
-        ServeError::new("input", e.to_string(), Some(path))
+        CallError::new("input", e.to_string(), Some(path))
     }
 }
 
 /// `parent.child` (or `child` at the top level).
-pub(crate) fn join(parent: &str, child: &str) -> String {
+pub fn join(parent: &str, child: &str) -> String {
     if parent.is_empty() {
         child.to_string()
     } else {
