@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Any flexdyn error. Each variant's message says what was wrong and where.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum Error {
     #[error(transparent)]
     Input(#[from] crate::vehicle::InputError),
@@ -27,6 +28,8 @@ pub enum Error {
     /// model, an invalid setting), naming the field.
     #[error(transparent)]
     Call(#[from] crate::api::CallError),
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
     #[error(transparent)]
     SpeedUnit(#[from] crate::vehicle::units::UnknownSpeedUnit),
     /// Command-line usage (an option's value out of its domain).

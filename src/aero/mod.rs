@@ -33,6 +33,7 @@ use virtual_work::{Norm, ShapeAtStrips};
 
 /// Why derivatives could not be derived from a geometry.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum AeroError {
     #[error("field `{path}`: {message}")]
     Field { path: String, message: String },

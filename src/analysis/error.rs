@@ -9,6 +9,7 @@ use thiserror::Error;
 
 /// Why an analysis or one evaluation output failed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum AnalysisError {
     /// A name that the model or the registry does not know, with the valid
     /// choices (or the nearest one) in `expected`.

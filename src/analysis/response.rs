@@ -56,6 +56,7 @@ pub const MAX_STORED: usize = 20_000_000;
 
 /// Why a time response cannot be computed.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ResponseError {
     #[error("time step must be positive and finite, got {dt}")]
     Step { dt: f64 },

@@ -41,6 +41,7 @@ pub struct SetLayer<'a> {
 /// The result of one call at one design: per output a value (with
 /// gradient and Hessian as asked) or the error of that output.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Outcome {
     /// Flight speed and density of the evaluated model (file units).
     pub speed: f64,

@@ -17,6 +17,7 @@ use serde::Serialize;
 /// `input` (an aircraft file or document that does not load), `internal`
 /// (a bug: the server caught a panic; please report it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct CallError {
     pub kind: String,
     pub message: String,

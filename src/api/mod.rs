@@ -193,6 +193,7 @@ impl Query {
 /// The answer to a [`Query`]: per output its value (gradient, Hessian) or
 /// its error, with the flight condition it was evaluated at.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Evaluated {
     /// Canonical output names, in query order.
     pub names: Vec<String>,
@@ -228,6 +229,7 @@ pub struct Study {
 
 /// A study's results document and Markdown report.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct StudyOutcome {
     pub results: StudyResults,
     pub report: String,

@@ -76,6 +76,7 @@ pub enum Derivatives {
 /// What to evaluate: a model, outputs, an optional speed range for sweep
 /// outputs.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Request {
     pub model: ModelKind,
     pub outputs: Vec<Output>,
@@ -127,6 +128,7 @@ impl Request {
 
 /// One output's value and derivatives.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct OutputValue {
     pub value: f64,
     /// `d value / d variable`, in design-variable order (empty without
@@ -139,6 +141,7 @@ pub struct OutputValue {
 /// The result of [`evaluate`]: one entry per requested output, each a value
 /// or a typed reason, plus the flight condition and the variables.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Evaluation {
     pub model: ModelKind,
     /// Flight speed and density of the model (file units).

@@ -62,8 +62,109 @@ impl Default for KsSpec {
     }
 }
 
+/// One form of the output grammar: the pattern with its arguments, an
+/// example and what it means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Syntax {
+    pub pattern: &'static str,
+    pub example: &'static str,
+    pub meaning: &'static str,
+}
+
+/// The output grammar, declared once: [`Output::syntax`] maps every output
+/// to its form (an exhaustive match, so a new variant needs a row), the
+/// server's `outputs` op lists the patterns, and a test parses every
+/// example back to its row.
+pub const SYNTAX: &[Syntax] = &[
+    Syntax {
+        pattern: "<mode>.<re|im|wn|zeta|frequency_hz>",
+        example: "short_period.zeta",
+        meaning: "a pole of an identified mode",
+    },
+    Syntax {
+        pattern: "A[<state>,<state>]",
+        example: "A[q,alpha]",
+        meaning: "a state-matrix entry",
+    },
+    Syntax {
+        pattern: "B[<state>,<input>]",
+        example: "B[q,delta_1]",
+        meaning: "an input-matrix entry",
+    },
+    Syntax {
+        pattern: "C[<output>,<state>]",
+        example: "C[q_cb,q]",
+        meaning: "an output-matrix entry",
+    },
+    Syntax {
+        pattern: "D[<output>,<input>]",
+        example: "D[q_cb,delta_1]",
+        meaning: "a feedthrough entry",
+    },
+    Syntax {
+        pattern: "<CL|CM>_<alpha|q|control>",
+        example: "CM_q",
+        meaning: "a rigid / SEA non-dimensional derivative (paper Tables 6, 12)",
+    },
+    Syntax {
+        pattern: "residue(<output>,<input>,<mode>)",
+        example: "residue(q_cb,delta_1,aeroelastic_1)",
+        meaning: "impulse-residue magnitude (paper Eq. 46)",
+    },
+    Syntax {
+        pattern: "zero(<output>,<input>,<k>).<re|im|wn|zeta|frequency_hz>",
+        example: "zero(q,delta_1,0).wn",
+        meaning: "the k-th transmission zero (0-based, in `flexdyn tf` order)",
+    },
+    Syntax {
+        pattern: "dc_gain(<output>,<input>)",
+        example: "dc_gain(q,delta_1)",
+        meaning: "D - C A^-1 B",
+    },
+    Syntax {
+        pattern: "flutter.<speed|frequency_hz>",
+        example: "flutter.speed",
+        meaning: "the first destabilizing flutter crossing of a sweep",
+    },
+    Syntax {
+        pattern: "flutter[<k>].<speed|frequency_hz>",
+        example: "flutter[1].frequency_hz",
+        meaning: "the k-th (0-based) destabilizing flutter crossing",
+    },
+    Syntax {
+        pattern: "divergence.speed",
+        example: "divergence.speed",
+        meaning: "the first destabilizing real-root crossing",
+    },
+    Syntax {
+        pattern: "divergence[<k>].speed",
+        example: "divergence[1].speed",
+        meaning: "the k-th (0-based) destabilizing real-root crossing",
+    },
+    Syntax {
+        pattern: "ks_damping(zeta_min=<z>,rho=<r>,points=<n>)",
+        example: "ks_damping(zeta_min=0.02,rho=100,points=41)",
+        meaning:
+            "KS aggregate of zeta_min - zeta over a speed grid (plain `ks_damping`: the defaults)",
+    },
+];
+
+/// [`SYNTAX`] as a Markdown table (the reference in
+/// `docs/commands/sensitivity.md`, kept equal by a test).
+pub fn markdown_table() -> String {
+    let mut md = String::from("| output | example | meaning |\n|---|---|---|\n");
+    for s in SYNTAX {
+        md.push_str(&format!(
+            "| `{}` | `{}` | {} |\n",
+            s.pattern, s.example, s.meaning
+        ));
+    }
+    md
+}
+
 /// One quantity the evaluation path can compute and differentiate.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Output {
     Pole {
         mode: String,
@@ -116,6 +217,31 @@ pub enum Need {
 }
 
 impl Output {
+    /// This output's form in [`SYNTAX`].
+    pub fn syntax(&self) -> &'static Syntax {
+        let row = match self {
+            Output::Pole { .. } => 0,
+            Output::Matrix { matrix, .. } => match matrix {
+                MatrixName::A => 1,
+                MatrixName::B => 2,
+                MatrixName::C => 3,
+                MatrixName::D => 4,
+            },
+            Output::Derivative(_) => 5,
+            Output::Residue { .. } => 6,
+            Output::Zero { .. } => 7,
+            Output::DcGain { .. } => 8,
+            Output::Crossing { kind, index, .. } => match (kind, *index == 0) {
+                (CrossingKind::Flutter, true) => 9,
+                (CrossingKind::Flutter, false) => 10,
+                (CrossingKind::Divergence, true) => 11,
+                (CrossingKind::Divergence, false) => 12,
+            },
+            Output::KsDamping(_) => 13,
+        };
+        &SYNTAX[row]
+    }
+
     /// What this output needs (replaces string matching on names).
     pub fn need(&self) -> Need {
         match self {
@@ -468,6 +594,22 @@ impl<'de> Deserialize<'de> for Output {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every row of the grammar parses from its example, back to itself,
+    /// and prints as the example; the rows are distinct.
+    #[test]
+    fn every_syntax_row_parses_from_its_example() {
+        for (i, row) in SYNTAX.iter().enumerate() {
+            let o: Output = row.example.parse().unwrap();
+            assert_eq!(o.syntax(), row, "{}", row.example);
+            assert_eq!(o.to_string(), row.example);
+            assert!(SYNTAX[..i].iter().all(|r| r.pattern != row.pattern));
+        }
+        assert_eq!(
+            "ks_damping".parse::<Output>().unwrap().syntax(),
+            &SYNTAX[13]
+        );
+    }
 
     #[test]
     fn every_syntax_round_trips_through_display() {

@@ -18,6 +18,7 @@ use thiserror::Error;
 
 /// Errors from the dense linear algebra.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum LinalgError {
     #[error("the matrix contains a non-finite entry (NaN or infinity)")]
     NonFinite,

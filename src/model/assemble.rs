@@ -13,6 +13,7 @@ use thiserror::Error;
 
 /// Why a model could not be built.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ModelError {
     #[error(
         "singular residualization: the static-elastic stiffness A_eta (paper Eq. 30) is singular \

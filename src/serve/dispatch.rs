@@ -24,23 +24,6 @@ pub const OPS: [&str; 6] = [
     "close",
 ];
 
-/// Output syntaxes that take names (see `flexdyn::evaluate::output`).
-pub const PATTERNS: [&str; 13] = [
-    "<mode>.<re|im|wn|zeta|frequency_hz>",
-    "A[<state>,<state>]",
-    "B[<state>,<input>]",
-    "C[<output>,<state>]",
-    "D[<output>,<input>]",
-    "residue(<output>,<input>,<mode>)",
-    "zero(<output>,<input>,<k>).<re|im|wn|zeta|frequency_hz>",
-    "dc_gain(<output>,<input>)",
-    "flutter.speed",
-    "flutter.frequency_hz",
-    "flutter[<k>].speed",
-    "divergence.speed",
-    "ks_damping(zeta_min=<z>,rho=<r>,points=<n>)",
-];
-
 /// Deserialize a request's fields; errors name the offending field.
 fn fields<T: DeserializeOwned>(rest: Value) -> Result<T, ServeError> {
     serde_path_to_error::deserialize(rest).map_err(|e| {
@@ -295,7 +278,10 @@ impl Server {
             session: req.session,
             model: kind.name(),
             outputs,
-            patterns: PATTERNS.to_vec(),
+            patterns: crate::evaluate::output::SYNTAX
+                .iter()
+                .map(|s| s.pattern)
+                .collect(),
             states: m.states,
             inputs: m.inputs,
             model_outputs: m.outputs,

@@ -131,7 +131,7 @@ pub fn analyze_models(
         let veh = match speed_for(kind) {
             Some(s) => {
                 crate::vehicle::plausible::check_speed(v, s).map_err(|m| {
-                    Error::usage(format!("speed of the {} model: {m}", kind.name()))
+                    crate::study::invalid(format!("speed of the {} model: {m}", kind.name()))
                 })?;
                 v.at_speed(s)
             }

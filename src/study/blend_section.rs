@@ -105,7 +105,7 @@ impl BlendSpec {
         let kind: ModelKind = self.model.parse()?;
         if let Some(s) = self.speed {
             crate::vehicle::plausible::check_speed(veh, s)
-                .map_err(|m| Error::usage(format!("speed: {m}")))?;
+                .map_err(|m| crate::study::invalid(format!("speed: {m}")))?;
         }
         let vs = self.speed.map_or_else(|| veh.clone(), |s| veh.at_speed(s));
         let m = crate::model::assemble(&vs, kind)?;
@@ -128,7 +128,7 @@ impl BlendSpec {
                 f * best
             }
             _ => {
-                return Err(Error::usage(
+                return Err(crate::study::invalid(
                     "give exactly one of `bound` (absolute) and `bound_fraction`",
                 ))
             }
@@ -138,7 +138,7 @@ impl BlendSpec {
         let mb = with_blended_input(&m, &d.inputs, &blend.weights, "blend")?;
         let amp = self.deflection_deg.to_radians();
         if !(self.deflection_deg.is_finite() && self.deflection_deg.abs() <= 90.0) {
-            return Err(Error::usage(
+            return Err(crate::study::invalid(
                 "deflection_deg: expected a number within +-90",
             ));
         }
@@ -148,7 +148,7 @@ impl BlendSpec {
             let r = crate::analysis::response::step(&mb, &name, amp, self.t_end, self.dt)?;
             let y = r
                 .output(&self.output)
-                .ok_or_else(|| Error::usage(format!("no output `{}`", self.output)))?;
+                .ok_or_else(|| crate::study::invalid(format!("no output `{}`", self.output)))?;
             t = r.t.clone();
             responses.push((name, y.iter().map(|x| x.to_degrees()).collect()));
         }
@@ -237,8 +237,7 @@ impl BlendSectionDoc {
             format!("{} [deg/s]", self.output),
         )
         .hline(0.0);
-        let svg =
-            line_chart(&axes, &series).map_err(|e| Error::usage(format!("blend chart: {e}")))?;
+        let svg = line_chart(&axes, &series).map_err(|e| crate::study::chart("blend chart", e))?;
         let p = dir.join(BLEND_CHART);
         crate::error::write_file(&p, svg)
     }

@@ -176,6 +176,34 @@ pub struct LoadedStudy {
     pub vehicle: Vehicle<f64>,
 }
 
+/// Why a study (or the command that runs one of its analyses) failed,
+/// beyond the typed errors of the layers it calls.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StudyError {
+    /// A setting out of its domain (a speed, a sweep, a model or output
+    /// list, an input history), with the setting named in the message.
+    #[error("{0}")]
+    Invalid(String),
+    /// A chart that cannot be drawn.
+    #[error("{what}: {source}")]
+    Chart {
+        what: &'static str,
+        #[source]
+        source: crate::report::plot::PlotError,
+    },
+}
+
+/// [`StudyError::Invalid`] as a crate error.
+pub(crate) fn invalid(message: impl Into<String>) -> Error {
+    StudyError::Invalid(message.into()).into()
+}
+
+/// [`StudyError::Chart`] as a crate error.
+pub(crate) fn chart(what: &'static str, source: crate::report::plot::PlotError) -> Error {
+    StudyError::Chart { what, source }.into()
+}
+
 /// Parse a model-kind list (`rigid`, `elastic`, `sea`, `all`).
 pub fn parse_kinds(list: &[String]) -> Result<Vec<ModelKind>, Error> {
     Ok(parse_model_list(list)?.0)
@@ -305,7 +333,7 @@ fn check_transfer(v: &Vehicle<f64>, t: &transfer::TransferSpec) -> Result<(), Er
     let kind: ModelKind = t.model.parse()?;
     if let Some(x) = t.speed {
         crate::vehicle::plausible::check_speed(v, x)
-            .map_err(|m| Error::usage(format!("speed: {m}")))?;
+            .map_err(|m| crate::study::invalid(format!("speed: {m}")))?;
     }
     let veh = t.speed.map_or_else(|| v.clone(), |x| v.at_speed(x));
     let m = crate::model::assemble(&veh, kind)?;

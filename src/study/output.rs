@@ -37,7 +37,7 @@ fn split(dir: &Path) -> Result<(PathBuf, String), Error> {
         .and_then(|n| n.to_str())
         .filter(|n| *n != "." && *n != "..")
         .ok_or_else(|| {
-            Error::usage(format!(
+            crate::study::invalid(format!(
                 "output folder `{}` must end in a folder name (not `.`, `..` or `/`)",
                 crate::fmt::printable(&dir.display().to_string(), 200)
             ))

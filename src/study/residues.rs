@@ -33,7 +33,7 @@ pub fn residues_doc(
     let veh = match speed {
         Some(s) => {
             crate::vehicle::plausible::check_speed(v, s)
-                .map_err(|m| Error::usage(format!("speed: {m}")))?;
+                .map_err(|m| crate::study::invalid(format!("speed: {m}")))?;
             v.at_speed(s)
         }
         None => v.clone(),
@@ -226,6 +226,6 @@ impl ResiduesDoc {
             "|R| per rad of input",
         );
         crate::report::plot::bar_chart(&axes, &categories, &groups)
-            .map_err(|e| Error::usage(format!("residue chart: {e}")))
+            .map_err(|e| crate::study::chart("residue chart", e))
     }
 }

@@ -38,7 +38,7 @@ impl ResponseKind {
         match s.to_ascii_lowercase().as_str() {
             "step" => Ok(ResponseKind::Step),
             "impulse" => Ok(ResponseKind::Impulse),
-            _ => Err(Error::usage(format!(
+            _ => Err(crate::study::invalid(format!(
                 "--kind: expected step or impulse, found `{s}`"
             ))),
         }
@@ -63,13 +63,13 @@ pub struct InputHistory {
 impl InputHistory {
     /// Parse CSV text (header `t,<input>,...`; values in input units, rad).
     pub fn parse(file: &str, text: &str) -> Result<Self, Error> {
-        let bad = |line: usize, m: String| Error::usage(format!("{file}:{line}: {m}"));
+        let bad = |line: usize, m: String| crate::study::invalid(format!("{file}:{line}: {m}"));
         let mut lines = text
             .lines()
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
         let Some((hl, header)) = lines.next() else {
-            return Err(Error::usage(format!("{file}: empty input CSV")));
+            return Err(crate::study::invalid(format!("{file}: empty input CSV")));
         };
         let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
         if cols.first().map(String::as_str) != Some("t") || cols.len() < 2 {
@@ -94,7 +94,7 @@ impl InputHistory {
             rows.push((vals[0], vals[1..].to_vec()));
         }
         if rows.is_empty() {
-            return Err(Error::usage(format!("{file}: no data rows")));
+            return Err(crate::study::invalid(format!("{file}: no data rows")));
         }
         Ok(InputHistory {
             file: file.to_string(),
@@ -274,30 +274,34 @@ pub struct Skipped {
 /// limit); the simulation streams (memory independent of the length).
 pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc, Error> {
     if spec.outputs.is_empty() {
-        return Err(Error::usage("outputs: give at least one output, e.g. q_cb"));
+        return Err(crate::study::invalid(
+            "outputs: give at least one output, e.g. q_cb",
+        ));
     }
     if spec.models.is_empty() {
-        return Err(Error::usage("models: give at least one model"));
+        return Err(crate::study::invalid("models: give at least one model"));
     }
     let n = resp::sample_count(spec.t_end, spec.dt).map_err(|e| match e {
-        resp::ResponseError::TooManySamples { samples, limit, .. } => Error::usage(format!(
-            "{} = {} s with {} = {} s gives {} samples; the limit is {} per simulation: \
+        resp::ResponseError::TooManySamples { samples, limit, .. } => {
+            crate::study::invalid(format!(
+                "{} = {} s with {} = {} s gives {} samples; the limit is {} per simulation: \
              increase {} or shorten {}",
-            spec.t_end_from,
-            crate::fmt::sig(spec.t_end, 4),
-            spec.dt_from,
-            crate::fmt::sig(spec.dt, 4),
-            crate::fmt::sig(samples, 3),
-            crate::fmt::grouped(limit),
-            spec.dt_from,
-            spec.t_end_from
-        )),
-        resp::ResponseError::Step { dt } => Error::usage(format!(
+                spec.t_end_from,
+                crate::fmt::sig(spec.t_end, 4),
+                spec.dt_from,
+                crate::fmt::sig(spec.dt, 4),
+                crate::fmt::sig(samples, 3),
+                crate::fmt::grouped(limit),
+                spec.dt_from,
+                spec.t_end_from
+            ))
+        }
+        resp::ResponseError::Step { dt } => crate::study::invalid(format!(
             "{}: time step must be positive and finite, got {}",
             spec.dt_from,
             crate::fmt::sig(dt, 4)
         )),
-        resp::ResponseError::End { t_end } => Error::usage(format!(
+        resp::ResponseError::End { t_end } => crate::study::invalid(format!(
             "{}: end time must be non-negative and finite, got {}",
             spec.t_end_from,
             crate::fmt::sig(t_end, 4)
@@ -307,7 +311,7 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
     let veh = match spec.speed {
         Some(s) => {
             crate::vehicle::plausible::check_speed(v, s)
-                .map_err(|m| Error::usage(format!("speed: {m}")))?;
+                .map_err(|m| crate::study::invalid(format!("speed: {m}")))?;
             v.at_speed(s)
         }
         None => v.clone(),
@@ -317,7 +321,7 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
     let max_rad = std::f64::consts::FRAC_PI_2;
     let a = spec.amplitude_rad().abs();
     if a.is_nan() || a > max_rad {
-        return Err(Error::usage(format!(
+        return Err(crate::study::invalid(format!(
             "deflection {} {}: expected a finite deflection within +-90 deg (+-1.571 rad)",
             crate::fmt::sig(spec.deflection, 4),
             spec.deflection_unit
@@ -329,7 +333,7 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
             .iter()
             .find(|(_, u)| u.iter().any(|x| x.abs() > max_rad))
         {
-            return Err(Error::usage(format!(
+            return Err(crate::study::invalid(format!(
                 "{}: the input at t = {} s exceeds +-90 deg (+-1.571 rad; values are in rad)",
                 h.file,
                 crate::fmt::sig(*t, 6)
@@ -369,7 +373,7 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
             .iter()
             .map(|s| format!("{}: {}", s.kind.name(), s.reason))
             .collect();
-        return Err(Error::usage(format!(
+        return Err(crate::study::invalid(format!(
             "no model can give these outputs ({})",
             why.join("; ")
         )));

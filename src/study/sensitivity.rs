@@ -127,7 +127,7 @@ impl SensitivityDoc {
                 &labels,
                 &values,
             )
-            .map_err(|e| Error::usage(format!("sensitivity plot: {e}")))?;
+            .map_err(|e| crate::study::chart("sensitivity plot", e))?;
             let path = dir.join(chart_name(k));
             write_svg(&path, &svg).map_err(|e| Error::Write {
                 path: path.display().to_string(),

@@ -17,7 +17,7 @@ pub fn check_sweep(from: f64, to: f64, step: f64, unit: SpeedUnit) -> Result<(),
         || to <= from
         || step <= 0.0
     {
-        return Err(Error::usage(format!(
+        return Err(crate::study::invalid(format!(
             "flutter sweep: expected 0 < from < to and step > 0, found from {} {u}, to {} {u}, \
              step {} {u}",
             sig(from, 4),
@@ -39,7 +39,7 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
         None
     } else {
         Some(suffix.parse::<SpeedUnit>().map_err(|_| {
-            Error::usage(format!(
+            crate::study::invalid(format!(
                 "--speed: unknown unit `{}` in `{}` (expected {SPEED_UNITS}, or no unit for the \
                  file's {})",
                 crate::fmt::printable(suffix, 20),
@@ -49,7 +49,7 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
         })?)
     };
     let x: f64 = num.parse().map_err(|_| {
-        Error::usage(format!(
+        crate::study::invalid(format!(
             "--speed: expected a number (file units, {}) or `<number>kt`, found `{}`",
             v.units.speed(),
             crate::fmt::printable(t, 40)
@@ -58,14 +58,15 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
     let f = unit.map_or(1.0, |u| u.to_file(v.units));
     let label = unit.map_or(v.units.speed(), SpeedUnit::label);
     if !(x.is_finite() && x > 0.0) {
-        return Err(Error::usage(format!(
+        return Err(crate::study::invalid(format!(
             "--speed: expected a positive speed, found {} {label}",
             sig(x, 4)
         )));
     }
     let file = x * f;
-    crate::vehicle::plausible::check_speed(v, file)
-        .map_err(|m| Error::usage(format!("--speed `{}`: {m}", crate::fmt::printable(t, 40))))?;
+    crate::vehicle::plausible::check_speed(v, file).map_err(|m| {
+        crate::study::invalid(format!("--speed `{}`: {m}", crate::fmt::printable(t, 40)))
+    })?;
     Ok(file)
 }
 

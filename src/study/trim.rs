@@ -47,12 +47,12 @@ pub fn speed_grid(
     points: usize,
 ) -> Result<(Vec<f64>, Option<SpeedUnit>), Error> {
     if points < 2 {
-        return Err(Error::usage(format!(
+        return Err(crate::study::invalid(format!(
             "--points: expected at least 2 speeds, found {points}"
         )));
     }
     if points > 10_000 {
-        return Err(Error::usage(format!(
+        return Err(crate::study::invalid(format!(
             "--points: at most 10000 speeds, found {points}"
         )));
     }
@@ -67,7 +67,7 @@ pub fn speed_grid(
     let speeds = r.grid(points);
     for &s in &speeds {
         crate::vehicle::plausible::check_speed(v, s).map_err(|m| {
-            Error::usage(format!(
+            crate::study::invalid(format!(
                 "--speeds {}: {m}",
                 crate::fmt::printable(range, 40)
             ))

@@ -207,7 +207,7 @@ impl TrimSpec {
 
 impl TrimSectionDoc {
     fn charts(&self) -> Result<Vec<(&'static str, String)>, Error> {
-        let perr = |e: crate::report::plot::PlotError| Error::usage(format!("trim chart: {e}"));
+        let perr = |e: crate::report::plot::PlotError| crate::study::chart("trim chart", e);
         let u = &self.speed_unit;
         let mut series = Vec::new();
         for s in &self.schedules {

@@ -34,6 +34,7 @@ use thiserror::Error;
 
 /// Why a trim problem could not be set up.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum TrimError {
     #[error(
         "no static equilibrium at V = {speed}: the static-elastic stiffness diag(M omega^2) / \

@@ -27,6 +27,7 @@ use build::build;
 
 /// Why an aircraft (or study) file could not be used.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum InputError {
     #[error("{file}: cannot read the file: {message}")]
     Io { file: String, message: String },

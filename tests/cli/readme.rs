@@ -433,34 +433,53 @@ fn doc_aircraft_files_parse() {
 /// `FLEXDYN_BLESS=1` the test rewrites the section instead.
 #[test]
 fn aircraft_file_reference_lists_the_table_of_names() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/aircraft-file.md");
-    let doc = std::fs::read_to_string(&path).expect("docs/aircraft-file.md");
-    let (open, close) = (
-        "<!-- coefficient-tables -->",
-        "<!-- /coefficient-tables -->",
-    );
-    let start = doc.find(open).expect("opening marker") + open.len();
-    let end = doc.find(close).expect("closing marker");
-    let want = format!("\n{}\n", flexdyn::vehicle::names::markdown_tables().trim());
-    if std::env::var_os("FLEXDYN_BLESS").is_some() {
-        let text = format!("{}{want}{}", &doc[..start], &doc[end..]);
-        std::fs::write(&path, text).expect("write docs/aircraft-file.md");
-        return;
-    }
-    assert_eq!(
-        &doc[start..end],
-        want,
-        "docs/aircraft-file.md: the coefficient tables differ from the table of names \
-         (run with FLEXDYN_BLESS=1 to rewrite them)"
+    let section = generated_section(
+        "docs/aircraft-file.md",
+        "coefficient-tables",
+        &flexdyn::vehicle::names::markdown_tables(),
     );
     for c in flexdyn::vehicle::names::RIGID
         .iter()
         .chain(flexdyn::vehicle::names::MODE)
     {
-        assert!(
-            doc[start..end].contains(&format!("`{}`", c.key)),
-            "{}",
-            c.key
-        );
+        assert!(section.contains(&format!("`{}`", c.key)), "{}", c.key);
     }
+}
+
+/// The output-syntax table of `docs/commands/sensitivity.md` is the one
+/// grammar (`flexdyn::evaluate::output::SYNTAX`), rendered.
+#[test]
+fn output_reference_lists_the_output_grammar() {
+    let section = generated_section(
+        "docs/commands/sensitivity.md",
+        "output-syntax",
+        &flexdyn::evaluate::output::markdown_table(),
+    );
+    for s in flexdyn::evaluate::output::SYNTAX {
+        assert!(section.contains(s.example), "{}", s.example);
+    }
+}
+
+/// The text between `<!-- name -->` and `<!-- /name -->` of the document
+/// `rel` must be `want` (a table generated from a declaration in the
+/// source); with `FLEXDYN_BLESS=1` it is rewritten instead.
+fn generated_section(rel: &str, name: &str, want: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+    let doc = std::fs::read_to_string(&path).expect(rel);
+    let (open, close) = (format!("<!-- {name} -->"), format!("<!-- /{name} -->"));
+    let start = doc.find(&open).expect("opening marker") + open.len();
+    let end = doc.find(&close).expect("closing marker");
+    let want = format!("\n{}\n", want.trim());
+    if std::env::var_os("FLEXDYN_BLESS").is_some() {
+        let text = format!("{}{want}{}", &doc[..start], &doc[end..]);
+        std::fs::write(&path, text).expect(rel);
+        return want;
+    }
+    assert_eq!(
+        doc[start..end],
+        want,
+        "{rel}: the `{name}` section differs from its declaration in the source \
+         (run with FLEXDYN_BLESS=1 to rewrite it)"
+    );
+    want
 }

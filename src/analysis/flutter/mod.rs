@@ -54,6 +54,7 @@ pub const NOTE: &str = "derivatives held constant over the sweep (quasi-steady, 
 /// (weak tracking, a crossing that does not converge) is reported in the
 /// result instead.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum FlutterError {
     #[error("flutter sweep: {0}")]
     Range(String),

@@ -64,6 +64,7 @@ pub use vg::{one_per_pair, oscillatory_window, v_f, v_g, Crossing, RootBranch, V
 
 /// Errors from building or saving a chart.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PlotError {
     /// Nothing was given to plot (no series, no categories, no rows...).
     #[error("nothing to plot: {0}")]

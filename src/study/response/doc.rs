@@ -143,8 +143,7 @@ impl ResponseDoc {
             format!("{} ({})", names.join(", "), units.join(", ")),
         )
         .hline(0.0);
-        let svg =
-            plot::line_chart(&axes, &series).map_err(|e| Error::usage(format!("plot: {e}")))?;
+        let svg = plot::line_chart(&axes, &series).map_err(|e| crate::study::chart("plot", e))?;
         write(path, &svg)
     }
 
@@ -159,7 +158,9 @@ impl ResponseDoc {
         wmax: f64,
     ) -> Result<Vec<std::path::PathBuf>, Error> {
         if self.deflection_unit.starts_with("csv") {
-            return Err(Error::usage("--bode needs --input (not --input-csv)"));
+            return Err(crate::study::invalid(
+                "--bode needs --input (not --input-csv)",
+            ));
         }
         let ws = log_space(wmin, wmax, 400)?;
         let (mut mag, mut ph) = (Vec::new(), Vec::new());
@@ -174,12 +175,12 @@ impl ResponseDoc {
         };
         let unit = format!("dB, {} per rad", display_unit_raw(output, &self.units));
         let svg = plot::line_chart(&ax(&unit, "magnitude"), &mag)
-            .map_err(|e| Error::usage(format!("plot: {e}")))?;
+            .map_err(|e| crate::study::chart("plot", e))?;
         write(path, &svg)?;
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("bode");
         let phase_path = path.with_file_name(format!("{stem}_phase.svg"));
         let svg = plot::line_chart(&ax("phase (deg)", "phase"), &ph)
-            .map_err(|e| Error::usage(format!("plot: {e}")))?;
+            .map_err(|e| crate::study::chart("plot", e))?;
         write(&phase_path, &svg)?;
         Ok(vec![path.to_path_buf(), phase_path])
     }
