@@ -15,14 +15,14 @@
 //! let (wn, zeta) = (out.value(0)?, out.value(1)?);
 //! assert!((wn.value - 13.94).abs() < 0.3 && (zeta.value - 0.68).abs() < 0.05); // paper Table 5
 //! // d zeta / d CM_q, exact: more pitch damping, a better damped short period
-//! assert!(zeta.gradient.as_ref().is_some_and(|g| g[0] < 0.0));
+//! assert!(zeta.gradient[0] < 0.0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
 //! Layers, from the base (each depends only on those before it; see
 //! `docs/ARCHITECTURE.md`): [`scalar`], [`linalg`] → [`vehicle`] → [`aero`] →
-//! [`loader`] → [`model`] → [`analysis`], [`trim`] → [`evaluate`] (the one
-//! evaluation path) → [`optimize`] → [`study`], [`report`] → [`api`] (the
+//! [`loader`] → [`model`] → [`analysis`] → [`evaluate`] (the one evaluation
+//! path) → [`optimize`] → [`trim`] → [`study`], [`report`] → [`api`] (the
 //! façade) → [`serve`], `python`, `cli` (front ends).
 pub mod aero;
 pub mod analysis;
@@ -43,7 +43,7 @@ pub mod report;
 pub mod scalar;
 pub mod serve;
 pub mod study;
-#[doc(hidden)]
+#[cfg(any(test, feature = "testing"))]
 pub mod testing;
 #[cfg(test)]
 mod testutil;

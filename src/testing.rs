@@ -1,5 +1,5 @@
-//! Deterministic random aircraft for tests, benchmarks and examples (not
-//! part of the supported API: hidden from the docs).
+//! Deterministic random aircraft for tests, benchmarks and examples (cargo
+//! feature `testing`, which they enable; not part of a normal build).
 //!
 //! [`random_aircraft_toml`] writes an aircraft file (the crate's own TOML
 //! schema) with mAEWing1's reference, mass, flight condition, rigid and

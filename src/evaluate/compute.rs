@@ -111,7 +111,7 @@ pub(crate) fn compute<T: LiftFirstOrder>(
                 .ok_or_else(|| AnalysisError::UnknownName {
                     what: "derivative",
                     name: output.to_string(),
-                    expected: "CL_alpha, CL_q, CM_alpha, CM_q, CL_<control>, CM_<control>".into(),
+                    expected: crate::vehicle::names::derivative_outputs(),
                 })?
         }
         Plan::Residue { k, j, index } => {

@@ -196,11 +196,16 @@ impl Base {
                     }
                     other => {
                         let (coef, control) = other.split_at(3);
-                        let j = v.control_index(control).ok_or_else(|| AnalysisError::UnknownName {
-                            what: "derivative",
-                            name: d.clone(),
-                            expected: "expected CL_alpha, CL_q, CM_alpha, CM_q, CL_<control> or CM_<control>".into(),
-                        })?;
+                        let j =
+                            v.control_index(control)
+                                .ok_or_else(|| AnalysisError::UnknownName {
+                                    what: "derivative",
+                                    name: d.clone(),
+                                    expected: format!(
+                                        "expected {}",
+                                        crate::vehicle::names::derivative_outputs()
+                                    ),
+                                })?;
                         format!("{coef}delta[{j}]")
                     }
                 };

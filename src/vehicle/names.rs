@@ -249,6 +249,13 @@ pub fn recovered_rigid() -> &'static [Coefficient] {
     &RIGID[..4]
 }
 
+/// The derivative outputs a model has, for messages: the recovered rigid
+/// keys, then `CL_<control>` and `CM_<control>` (`CL_alpha, CL_q, ...`).
+pub fn derivative_outputs() -> String {
+    let keys: Vec<&str> = recovered_rigid().iter().map(|c| c.key).collect();
+    format!("{}, CL_<control>, CM_<control>", keys.join(", "))
+}
+
 /// The table row of a registry path, if it is a table coefficient (a rigid,
 /// control or modal coefficient or a modal array entry).
 pub fn coefficient(path: ParamPath) -> Option<&'static Coefficient> {

@@ -9,6 +9,7 @@ mod charts;
 mod export;
 mod feedback_study;
 mod fuzz_inputs;
+mod layers;
 mod optimize_study;
 mod readme;
 mod robust_cli;

@@ -10,24 +10,32 @@ use std::path::{Path, PathBuf};
 // The README's library example, verbatim (`readme_library_example_runs`
 // checks that README.md shows exactly the text between the two markers).
 // readme-library-example-begin
-use flexdyn::evaluate::{evaluate, Design, Output, Request};
-use flexdyn::model::{assemble, ModelKind};
+use flexdyn::{Aircraft, Query};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // Poles of the fully elastic model, named by mode (paper Table 5: [13.94, 0.68]).
-    let v = flexdyn::load("studies/maewing1.toml")?;
-    let modal = flexdyn::analysis::modes(&assemble(&v, ModelKind::Elastic)?)?;
-    let sp = modal.pole("short_period").expect("identified");
-    println!("short period: wn {:.2} rad/s, zeta {:.3}", sp.wn, sp.zeta);
+    let mut ac = Aircraft::load("studies/maewing1.toml")?;
+    // Short period (paper Table 5: [13.94, 0.68]) and body-freedom flutter,
+    // with exact gradients in two parameters.
+    let q = Query::new(["short_period.wn", "short_period.zeta", "flutter.speed"])
+        .wrt(["mass.iyy", "modes[0].frequency_hz"])
+        .range("30kt..150kt");
+    let out = ac.evaluate(&q)?;
+    let (wn, zeta, vf) = (out.value(0)?, out.value(1)?, out.value(2)?);
+    println!(
+        "short period: wn {:.2} rad/s, zeta {:.3}",
+        wn.value, zeta.value
+    );
+    println!(
+        "flutter at {:.2} ft/s, gradient {:?}",
+        vf.value, vf.gradient
+    );
 
-    // Body-freedom flutter speed and its exact gradient.
-    let design = Design::with_variables(v, &["mass.iyy", "modes[0].frequency_hz"])?;
-    let req = Request::new(ModelKind::Elastic, Output::parse_list("flutter.speed")?);
-    let req = req.with_range("30kt..150kt", design.vehicle())?.jacobian();
-    let e = evaluate(&design, &req)?;
-    let g = e.jacobian()?;
-    println!("flutter at {:.2} ft/s", e.value(0)?);
-    println!("d/dIyy {:.3}, d/df1 {:.3}", g[(0, 0)], g[(0, 1)]);
+    // A stiffer first mode, evaluated the same way.
+    ac.set("modes[0].frequency_hz", 6.0)?;
+    println!(
+        "now flutter at {:.2} ft/s",
+        ac.evaluate(&q)?.value(2)?.value
+    );
     Ok(())
 }
 // readme-library-example-end
@@ -274,23 +282,42 @@ fn readme_library_example_runs() {
         "README's library example differs from tests/cli/readme.rs"
     );
     main().expect("the README's library example runs");
-    // What it prints: the paper's short period and body-freedom flutter.
-    let v = flexdyn::load(root().join("studies/maewing1.toml")).unwrap();
-    let modal = flexdyn::analysis::modes(&assemble(&v, ModelKind::Elastic).unwrap()).unwrap();
-    let sp = modal.pole("short_period").unwrap();
-    assert!((sp.wn - 13.94).abs() < 0.3 && (sp.zeta - 0.68).abs() < 0.03);
-    let design = Design::with_variables(v, &["mass.iyy", "modes[0].frequency_hz"]).unwrap();
-    let req = Request::new(
-        ModelKind::Elastic,
-        Output::parse_list("flutter.speed").unwrap(),
-    );
-    let req = req
-        .with_range("30kt..150kt", design.vehicle())
-        .unwrap()
-        .jacobian();
-    let e = evaluate(&design, &req).unwrap();
-    assert!((e.value(0).unwrap() / 1.68781 - 64.06).abs() < 0.05);
-    assert_eq!(e.jacobian().unwrap().shape(), (1, 2));
+    // What it prints: the paper's short period and body-freedom flutter
+    // (64.06 kt, the crossing of the shipped file, 1 kt = 1.68781 ft/s).
+    let mut ac = Aircraft::load(root().join("studies/maewing1.toml")).unwrap();
+    let q = Query::new(["short_period.wn", "short_period.zeta", "flutter.speed"])
+        .wrt(["mass.iyy", "modes[0].frequency_hz"])
+        .range("30kt..150kt");
+    let out = ac.evaluate(&q).unwrap();
+    let v = out.values().unwrap();
+    assert!((v[0].value - 13.94).abs() < 0.3 && (v[1].value - 0.68).abs() < 0.03);
+    assert!((v[2].value / 1.68781 - 64.06).abs() < 0.05);
+    assert_eq!(v[2].gradient.len(), 2);
+    // the gradient is the one the lower layers give (one evaluation path)
+    let design = flexdyn::evaluate::Design::with_variables(
+        ac.vehicle().clone(),
+        &["mass.iyy", "modes[0].frequency_hz"],
+    )
+    .unwrap();
+    let req = flexdyn::evaluate::Request::new(
+        flexdyn::model::ModelKind::Elastic,
+        flexdyn::evaluate::Output::parse_list("flutter.speed").unwrap(),
+    )
+    .with_range("30kt..150kt", design.vehicle())
+    .unwrap()
+    .jacobian();
+    let e = flexdyn::evaluate::evaluate(&design, &req).unwrap();
+    let g = e.jacobian().unwrap();
+    let grad = &v[2].gradient;
+    assert_eq!((g[(0, 0)], g[(0, 1)]), (grad[0], grad[1]));
+    // a stiffer first mode moves the body-freedom crossing up
+    let before = v[2].value;
+    ac.set("modes[0].frequency_hz", 6.0).unwrap();
+    assert!(ac.evaluate(&q).unwrap().value(2).unwrap().value > before);
+    // an invalid value is refused, naming the parameter, and changes nothing
+    let e = ac.set("modes[0].damping", 1.5).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("modes[0].damping"));
+    assert_eq!(ac.vehicle().modes[0].damping, 0.02);
 }
 
 /// The README's study example loads and runs next to the shipped mAEWing2
@@ -323,15 +350,22 @@ fn readme_example_study_runs() {
     }
 }
 
-/// The README keeps the OpenMDAO example that `python/tests/test_readme.py`
-/// runs: the marker, the Python block, and its output block right after.
+/// The documentation keeps the Python examples that
+/// `python/tests/test_readme.py` runs: the README's short one and the
+/// OpenMDAO script of docs/python.md, each a marker, the Python block and its
+/// output block right after.
 #[test]
-fn readme_keeps_the_openmdao_example() {
+fn docs_keep_the_python_examples() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let marker = "<!-- readme-openmdao-example -->";
+    let marker = "<!-- readme-python-example -->";
     let code = block_after(&readme, marker, "python");
+    assert!(code.contains("flexdyn.Aircraft.load(") && code.contains("wrt="));
+    assert_eq!(block_after(&readme, marker, "text").lines().count(), 3);
+    let doc = std::fs::read_to_string(root().join("docs/python.md")).unwrap();
+    let marker = "<!-- readme-openmdao-example -->";
+    let code = block_after(&doc, marker, "python");
     assert!(code.contains("FlexdynComp(") && code.contains("check_partials"));
-    let shown = block_after(&readme, marker, "text");
+    let shown = block_after(&doc, marker, "text");
     let lines: Vec<&str> = shown.lines().collect();
     assert!(lines[0].starts_with("$ python"), "{}", lines[0]);
     assert_eq!(lines.len(), 5, "four printed lines");
