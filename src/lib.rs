@@ -55,3 +55,8 @@ pub use error::Error;
 pub use loader::{load, parse};
 pub use scalar::Scalar;
 pub use vehicle::Vehicle;
+
+/// The examples of `docs/library.md` compile and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/library.md")]
+pub struct LibraryGuide;

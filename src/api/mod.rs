@@ -20,7 +20,7 @@
 //! assert!((zeta.value - 0.68).abs() < 0.05); // paper Table 5: [13.94, 0.68]
 //! assert_eq!(zeta.gradient.len(), 2);
 //! // a stiffer first mode: the changed aircraft evaluates the same way
-//! ac.set("modes[0].frequency_hz", 6.0)?;
+//! ac.set("modes[0].frequency_hz", 7.0)?;
 //! assert!(ac.evaluate(&q)?.value(1)?.value > out.value(1)?.value);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -156,7 +156,10 @@ pub fn markdown_table() -> String {
     for s in SYNTAX {
         md.push_str(&format!(
             "| `{}` | `{}` | {} |\n",
-            s.pattern, s.example, s.meaning
+            // a `|` inside a table cell is escaped, code span or not
+            s.pattern.replace('|', "\\|"),
+            s.example,
+            s.meaning
         ));
     }
     md

@@ -20,22 +20,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .wrt(["mass.iyy", "modes[0].frequency_hz"])
         .range("30kt..150kt");
     let out = ac.evaluate(&q)?;
-    let (wn, zeta, vf) = (out.value(0)?, out.value(1)?, out.value(2)?);
-    println!(
-        "short period: wn {:.2} rad/s, zeta {:.3}",
-        wn.value, zeta.value
-    );
-    println!(
-        "flutter at {:.2} ft/s, gradient {:?}",
-        vf.value, vf.gradient
-    );
+    let (wn, zeta) = (out.value(0)?.value, out.value(1)?.value);
+    println!("short period: wn {wn:.2} rad/s, zeta {zeta:.3}");
+    let vf = out.value(2)?;
+    println!("flutter {:.2} ft/s, d/dp {:?}", vf.value, vf.gradient);
 
     // A stiffer first mode, evaluated the same way.
-    ac.set("modes[0].frequency_hz", 6.0)?;
-    println!(
-        "now flutter at {:.2} ft/s",
-        ac.evaluate(&q)?.value(2)?.value
-    );
+    ac.set("modes[0].frequency_hz", 7.0)?;
+    let vf = ac.evaluate(&q)?.value(2)?.value;
+    println!("now flutter at {vf:.2} ft/s");
     Ok(())
 }
 // readme-library-example-end
@@ -310,9 +303,11 @@ fn readme_library_example_runs() {
     let g = e.jacobian().unwrap();
     let grad = &v[2].gradient;
     assert_eq!((g[(0, 0)], g[(0, 1)]), (grad[0], grad[1]));
-    // a stiffer first mode moves the body-freedom crossing up
+    // a stiffer first mode (6.07 -> 7 Hz) moves the body-freedom crossing
+    // up, as the exact gradient predicts
     let before = v[2].value;
-    ac.set("modes[0].frequency_hz", 6.0).unwrap();
+    assert!(grad[1] > 0.0, "{grad:?}");
+    ac.set("modes[0].frequency_hz", 7.0).unwrap();
     assert!(ac.evaluate(&q).unwrap().value(2).unwrap().value > before);
     // an invalid value is refused, naming the parameter, and changes nothing
     let e = ac.set("modes[0].damping", 1.5).unwrap_err();
