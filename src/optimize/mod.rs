@@ -29,6 +29,7 @@
 
 pub mod check;
 pub mod checkpoint;
+pub mod conic;
 pub mod design_problem;
 pub mod design_residuals;
 mod driver;

@@ -20,8 +20,7 @@
 //! clarabel's `P x + q + A^T z = 0`, an upper-side row contributes `+z` and a
 //! lower-side row `-z` to `lambda_i`.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use super::conic::{ConicOutcome, ConicProgram, Row};
 use nalgebra::DMatrix;
 
 /// Numbers at or beyond this magnitude are treated as infinite bounds.
@@ -74,8 +73,9 @@ pub(crate) enum QpOutcome {
     Failed(String),
 }
 
+/// What a row of the conic program stands for (to read the multipliers).
 #[derive(Clone, Copy)]
-enum Row {
+enum Meaning {
     Equal(usize),
     ConUpper(usize),
     ConLower(usize),
@@ -88,14 +88,15 @@ fn finite(v: f64) -> bool {
     v.abs() < BIG
 }
 
-/// Solves one subproblem. Never panics: dimension errors and numerical
-/// trouble come back as [`QpOutcome::Failed`].
-pub(crate) fn solve(data: &QpData, mode: Mode) -> QpOutcome {
+/// The subproblem as a conic program (the shared clarabel builder), with
+/// what each row stands for and the number of leading equality rows.
+fn program(data: &QpData, mode: Mode) -> (ConicProgram, Vec<Meaning>, usize) {
     let n = data.gradient.len();
     let m = data.lower.len();
     let slacks = !matches!(mode, Mode::Plain);
     let nt = if slacks { m } else { 0 };
-    let nv = n + nt;
+    let mut c = ConicProgram::new(n + nt);
+    c.known_bounded();
 
     // Step bounds, intersected with the box in feasibility mode.
     let (mut lo, mut hi) = (data.step_lower.clone(), data.step_upper.clone());
@@ -106,18 +107,14 @@ pub(crate) fn solve(data: &QpData, mode: Mode) -> QpOutcome {
         }
     }
 
-    let (mut ri, mut ci, mut vv, mut b, mut rows) = (vec![], vec![], vec![], vec![], vec![]);
-    let mut push_row = |coeffs: &mut dyn Iterator<Item = (usize, f64)>, rhs: f64, kind: Row| {
-        let r = rows.len();
-        for (j, a) in coeffs {
-            if a != 0.0 {
-                ri.push(r);
-                ci.push(j);
-                vv.push(a);
-            }
-        }
-        b.push(rhs);
-        rows.push(kind);
+    let mut rows = Vec::new();
+    let mut push = |c: &mut ConicProgram,
+                    kind: Row,
+                    coeffs: &mut dyn Iterator<Item = (usize, f64)>,
+                    rhs: f64,
+                    meaning: Meaning| {
+        c.row(kind, coeffs, rhs);
+        rows.push(meaning);
     };
     let jrow = |i: usize, sign: f64| (0..n).map(move |j| (j, sign * data.jacobian[(i, j)]));
     // Zero-cone rows first (plain-mode equalities).
@@ -125,7 +122,13 @@ pub(crate) fn solve(data: &QpData, mode: Mode) -> QpOutcome {
     if !slacks {
         for i in 0..m {
             if data.equality[i] {
-                push_row(&mut jrow(i, 1.0), data.upper[i], Row::Equal(i));
+                push(
+                    &mut c,
+                    Row::Equal,
+                    &mut jrow(i, 1.0),
+                    data.upper[i],
+                    Meaning::Equal(i),
+                );
                 n_zero += 1;
             }
         }
@@ -134,58 +137,61 @@ pub(crate) fn solve(data: &QpData, mode: Mode) -> QpOutcome {
         if !slacks && data.equality[i] {
             continue;
         }
-        let t = |s: f64| std::iter::once((n + i, s));
+        let t = |s: f64| std::iter::once((n + i, s)).filter(move |_| slacks);
         if finite(data.upper[i]) {
-            if slacks {
-                push_row(
-                    &mut jrow(i, 1.0).chain(t(-1.0)),
-                    data.upper[i],
-                    Row::ConUpper(i),
-                );
-            } else {
-                push_row(&mut jrow(i, 1.0), data.upper[i], Row::ConUpper(i));
-            }
+            push(
+                &mut c,
+                Row::AtMost,
+                &mut jrow(i, 1.0).chain(t(-1.0)),
+                data.upper[i],
+                Meaning::ConUpper(i),
+            );
         }
         if finite(data.lower[i]) {
-            if slacks {
-                push_row(
-                    &mut jrow(i, -1.0).chain(t(-1.0)),
-                    -data.lower[i],
-                    Row::ConLower(i),
-                );
-            } else {
-                push_row(&mut jrow(i, -1.0), -data.lower[i], Row::ConLower(i));
-            }
+            push(
+                &mut c,
+                Row::AtMost,
+                &mut jrow(i, -1.0).chain(t(-1.0)),
+                -data.lower[i],
+                Meaning::ConLower(i),
+            );
         }
     }
     for j in 0..n {
         if finite(hi[j]) {
-            push_row(&mut std::iter::once((j, 1.0)), hi[j], Row::BoundUpper(j));
+            push(
+                &mut c,
+                Row::AtMost,
+                &mut std::iter::once((j, 1.0)),
+                hi[j],
+                Meaning::BoundUpper(j),
+            );
         }
         if finite(lo[j]) {
-            push_row(&mut std::iter::once((j, -1.0)), -lo[j], Row::BoundLower(j));
+            push(
+                &mut c,
+                Row::AtMost,
+                &mut std::iter::once((j, -1.0)),
+                -lo[j],
+                Meaning::BoundLower(j),
+            );
         }
     }
     for i in 0..nt {
-        push_row(&mut std::iter::once((n + i, -1.0)), 0.0, Row::Slack);
+        push(
+            &mut c,
+            Row::AtMost,
+            &mut std::iter::once((n + i, -1.0)),
+            0.0,
+            Meaning::Slack,
+        );
     }
-    let n_rows = rows.len();
 
     // Objective.
     let feas = matches!(mode, Mode::Feasibility { .. });
     let no_gradient = feas || mode == Mode::MinViolation;
-    let (mut pi, mut pj, mut pv) = (vec![], vec![], vec![]);
     if !feas {
-        for j in 0..n {
-            for i in 0..=j {
-                let h = 0.5 * (data.hessian[(i, j)] + data.hessian[(j, i)]);
-                if h != 0.0 {
-                    pi.push(i);
-                    pj.push(j);
-                    pv.push(h);
-                }
-            }
-        }
+        c.quadratic(data.hessian);
     }
     let mut q: Vec<f64> = if no_gradient {
         vec![0.0; n]
@@ -198,94 +204,66 @@ pub(crate) fn solve(data: &QpData, mode: Mode) -> QpOutcome {
         Mode::Feasibility { .. } | Mode::MinViolation => 1.0,
     };
     q.extend(std::iter::repeat_n(price, nt));
+    c.linear(q);
+    (c, rows, n_zero)
+}
 
-    if n_rows == 0 {
+/// Solves one subproblem. Never panics: dimension errors and numerical
+/// trouble come back as [`QpOutcome::Failed`].
+pub(crate) fn solve(data: &QpData, mode: Mode) -> QpOutcome {
+    let n = data.gradient.len();
+    let m = data.lower.len();
+    let (program, rows, n_zero) = program(data, mode);
+    if program.rows() == 0 {
         return unconstrained(data);
     }
-
-    let mut a_dense = DMatrix::zeros(n_rows, nv);
-    for ((&r, &c), &v) in ri.iter().zip(&ci).zip(&vv) {
-        a_dense[(r, c)] += v;
-    }
-    // Triplet lengths agree and indices are in range by construction, so
-    // clarabel's dimension assertions cannot fire.
-    let p = CscMatrix::new_from_triplets(nv, nv, pi, pj, pv);
-    let a = CscMatrix::new_from_triplets(n_rows, nv, ri, ci, vv);
-    let mut cones = Vec::new();
-    if n_zero > 0 {
-        cones.push(SupportedConeT::ZeroConeT(n_zero));
-    }
-    if n_rows > n_zero {
-        cones.push(SupportedConeT::NonnegativeConeT(n_rows - n_zero));
-    }
-    // Tight tolerances first (the SQP stops at KKT residuals of 1e-8, so the
-    // QP multipliers must be better than that); clarabel's defaults (1e-8)
-    // as a fallback when it stalls on an ill-conditioned model.
-    let mut last = String::new();
-    let mut solved = None;
-    for tol in [1e-11_f64, 1e-8] {
-        let settings = DefaultSettings {
-            verbose: false,
-            max_iter: 200,
-            tol_gap_abs: tol,
-            tol_gap_rel: tol,
-            tol_feas: tol,
-            tol_ktratio: (tol * 1e3).min(1e-6),
-            ..DefaultSettings::default()
-        };
-        let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-            Ok(s) => s,
-            Err(e) => return QpOutcome::Failed(format!("clarabel setup: {e}")),
-        };
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                solved = Some(solver.solution);
-                break;
-            }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return QpOutcome::Infeasible
-            }
-            other => last = format!("clarabel status {other:?}"),
-        }
-    }
-    let Some(sol) = solved else {
-        return QpOutcome::Failed(last);
+    // The Hessian model is positive definite (and the slacks are priced and
+    // bounded), so the subproblem is bounded: clarabel's dual-infeasibility
+    // verdicts are numerical trouble (the builder retries them).
+    let (x, z, s) = match program.solve() {
+        ConicOutcome::Solved { x, z, s, .. } => (x, z, s),
+        ConicOutcome::PrimalInfeasible => return QpOutcome::Infeasible,
+        ConicOutcome::Unbounded => return QpOutcome::Failed("clarabel: unbounded QP".into()),
+        ConicOutcome::Failed(e) => return QpOutcome::Failed(e),
     };
-    if sol.x.iter().chain(&sol.z).any(|v| !v.is_finite()) {
+    if z.iter().any(|v| !v.is_finite()) {
         return QpOutcome::Failed("clarabel returned a non-finite solution".into());
     }
     let (x, z) = if mode == Mode::Plain {
         let pd = (data.hessian + data.hessian.transpose()) * 0.5;
-        polish(&pd, &q, &a_dense, &b, n_zero, &sol.x, &sol.z, &sol.s)
-            .unwrap_or_else(|| (sol.x.clone(), sol.z.clone()))
+        let a_dense = program.dense_constraints();
+        polish(
+            &pd,
+            program.linear_term(),
+            &a_dense,
+            program.rhs(),
+            n_zero,
+            &x,
+            &z,
+            &s,
+        )
+        .unwrap_or((x, z))
     } else {
-        (sol.x.clone(), sol.z.clone())
+        (x, z)
     };
-    let sol = Polished { x, z };
     let mut lambda = vec![0.0; m];
     let mut nu = vec![0.0; n];
-    for (r, kind) in rows.iter().enumerate() {
-        let z = sol.z[r];
-        match *kind {
-            Row::Equal(i) | Row::ConUpper(i) => lambda[i] += z,
-            Row::ConLower(i) => lambda[i] -= z,
-            Row::BoundUpper(j) => nu[j] += z,
-            Row::BoundLower(j) => nu[j] -= z,
-            Row::Slack => {}
+    for (r, meaning) in rows.iter().enumerate() {
+        let z = z[r];
+        match *meaning {
+            Meaning::Equal(i) | Meaning::ConUpper(i) => lambda[i] += z,
+            Meaning::ConLower(i) => lambda[i] -= z,
+            Meaning::BoundUpper(j) => nu[j] += z,
+            Meaning::BoundLower(j) => nu[j] -= z,
+            Meaning::Slack => {}
         }
     }
     QpOutcome::Solved(QpSolution {
-        d: sol.x[..n].to_vec(),
+        d: x[..n].to_vec(),
         lambda,
         nu,
-        slack_sum: sol.x[n..].iter().map(|t| t.max(0.0)).sum(),
+        slack_sum: x[n..].iter().map(|t| t.max(0.0)).sum(),
     })
-}
-
-struct Polished {
-    x: Vec<f64>,
-    z: Vec<f64>,
 }
 
 /// Active-set polish of an interior-point QP solution (as OSQP's solution

@@ -1,4 +1,5 @@
-//! A small conic program, solved by clarabel directly:
+//! A small conic program, solved by clarabel through the crate's one
+//! conic builder ([`crate::optimize::conic`]):
 //!
 //! ```text
 //! minimize   1/2 x^T P x + q^T x
@@ -13,8 +14,7 @@
 //! solve, as OSQP's polishing), so equalities hold to round-off rather than
 //! to the interior-point tolerance.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use crate::optimize::conic::{ConicOutcome, ConicProgram, Row};
 use nalgebra::{DMatrix, DVector};
 
 /// One second-order cone `||h_u - G_u x|| <= h_t - g_t . x`.
@@ -68,8 +68,8 @@ impl Conic {
     /// statuses.
     pub fn solve(&self) -> ConicSolution {
         let n = self.q.len();
-        let fail = |m: String| ConicSolution {
-            status: ConicStatus::Failed(m),
+        let nothing = |status: ConicStatus| ConicSolution {
+            status,
             x: vec![0.0; n],
             polished: false,
         };
@@ -80,118 +80,48 @@ impl Conic {
                 .iter()
                 .any(|c| c.g_t.len() != n || c.g_u.ncols() != n || c.g_u.nrows() != c.h_u.len())
         {
-            return fail("inconsistent problem dimensions".into());
+            return nothing(ConicStatus::Failed(
+                "inconsistent problem dimensions".into(),
+            ));
         }
-        let (mut ri, mut ci, mut vv, mut b) = (vec![], vec![], vec![], vec![]);
-        let mut row = |coeffs: &[f64], rhs: f64, b: &mut Vec<f64>| {
-            let r = b.len();
-            for (j, &a) in coeffs.iter().enumerate() {
-                if a != 0.0 {
-                    ri.push(r);
-                    ci.push(j);
-                    vv.push(a);
-                }
-            }
-            b.push(rhs);
-        };
+        let mut c = ConicProgram::new(n);
+        c.quadratic(&self.p);
+        c.linear(self.q.clone());
         for (a, rhs) in &self.eq {
-            row(a, *rhs, &mut b);
+            c.dense_row(Row::Equal, a, *rhs);
         }
         for (a, rhs) in &self.ineq {
-            row(a, *rhs, &mut b);
+            c.dense_row(Row::AtMost, a, *rhs);
         }
-        for c in &self.soc {
-            row(&c.g_t, c.h_t, &mut b);
-            for k in 0..c.h_u.len() {
-                let g: Vec<f64> = c.g_u.row(k).iter().copied().collect();
-                row(&g, c.h_u[k], &mut b);
-            }
+        for s in &self.soc {
+            c.second_order_cone(&s.g_t, s.h_t, &s.g_u, &s.h_u);
         }
-        let m = b.len();
-        let mut cones = Vec::new();
-        if !self.eq.is_empty() {
-            cones.push(SupportedConeT::ZeroConeT(self.eq.len()));
-        }
-        if !self.ineq.is_empty() {
-            cones.push(SupportedConeT::NonnegativeConeT(self.ineq.len()));
-        }
-        for c in &self.soc {
-            cones.push(SupportedConeT::SecondOrderConeT(1 + c.h_u.len()));
-        }
-        let (mut pi, mut pj, mut pv) = (vec![], vec![], vec![]);
-        for j in 0..n {
-            for i in 0..=j {
-                let h = 0.5 * (self.p[(i, j)] + self.p[(j, i)]);
-                if h != 0.0 {
-                    pi.push(i);
-                    pj.push(j);
-                    pv.push(h);
-                }
-            }
-        }
-        // triplet lengths agree and indices are in range by construction
-        let p = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
-        let a = CscMatrix::new_from_triplets(m, n, ri, ci, vv);
-        let mut last = String::new();
-        // tight tolerances first, clarabel's defaults if that stalls
-        for tol in [1e-11_f64, 1e-8] {
-            let settings = DefaultSettings {
-                verbose: false,
-                max_iter: 200,
-                tol_gap_abs: tol,
-                tol_gap_rel: tol,
-                tol_feas: tol,
-                tol_ktratio: (tol * 1e3).min(1e-6),
-                ..DefaultSettings::default()
-            };
-            let mut solver = match DefaultSolver::new(&p, &self.q, &a, &b, &cones, settings) {
-                Ok(s) => s,
-                Err(e) => return fail(format!("clarabel setup: {e}")),
-            };
-            solver.solve();
-            let sol = &solver.solution;
-            let status = match sol.status {
-                SolverStatus::Solved => ConicStatus::Solved,
-                SolverStatus::AlmostSolved => ConicStatus::Inaccurate,
-                SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                    return ConicSolution {
-                        status: ConicStatus::Infeasible,
-                        x: vec![0.0; n],
-                        polished: false,
-                    }
-                }
-                SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                    return ConicSolution {
-                        status: ConicStatus::Unbounded,
-                        x: vec![0.0; n],
-                        polished: false,
-                    }
-                }
-                other => {
-                    last = format!("clarabel status {other:?}");
-                    continue;
-                }
-            };
-            if sol.x.iter().any(|v| !v.is_finite()) {
-                return fail("clarabel returned a non-finite solution".into());
-            }
-            let x = sol.x.clone();
-            if self.soc.is_empty() {
-                if let Some(xp) = self.polish(&x) {
-                    return ConicSolution {
-                        status: ConicStatus::Solved,
-                        x: xp,
-                        polished: true,
-                    };
-                }
-            }
-            return ConicSolution {
-                status,
+        let (x, status) = match c.solve() {
+            ConicOutcome::Solved { x, accurate, .. } => (
                 x,
-                polished: false,
-            };
+                match accurate {
+                    true => ConicStatus::Solved,
+                    false => ConicStatus::Inaccurate,
+                },
+            ),
+            ConicOutcome::PrimalInfeasible => return nothing(ConicStatus::Infeasible),
+            ConicOutcome::Unbounded => return nothing(ConicStatus::Unbounded),
+            ConicOutcome::Failed(m) => return nothing(ConicStatus::Failed(m)),
+        };
+        if self.soc.is_empty() {
+            if let Some(xp) = self.polish(&x) {
+                return ConicSolution {
+                    status: ConicStatus::Solved,
+                    x: xp,
+                    polished: true,
+                };
+            }
         }
-        fail(last)
+        ConicSolution {
+            status,
+            x,
+            polished: false,
+        }
     }
 
     /// Active-set polish of a QP solution: inequalities within `1e-7` of
