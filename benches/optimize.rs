@@ -7,18 +7,13 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexdyn::optimize::test_problems::{Kind, TestProblem};
-use flexdyn::optimize::{minimize_sqp, HessianMode, SqpOptions, SqpSettings, Status};
+use flexdyn::optimize::{minimize, HessianMode, Method, Options, Status};
 use std::hint::black_box;
 
-fn options(hessian: HessianMode) -> SqpOptions {
-    SqpOptions {
-        settings: SqpSettings {
-            hessian,
-            ..Default::default()
-        },
-        max_iterations: 500,
-        checkpoint: None,
-    }
+fn options(hessian: HessianMode) -> Options {
+    Options::new(Method::Sqp)
+        .with_hessian(hessian)
+        .with_max_iterations(500)
 }
 
 fn bench(c: &mut Criterion) {
@@ -40,7 +35,7 @@ fn bench(c: &mut Criterion) {
     for (name, kind, hessian) in cases {
         let p = TestProblem::new(kind);
         let opts = options(hessian);
-        let s = minimize_sqp(&p, &p.x0, &opts, vec![]).expect("valid problem");
+        let s = minimize(&p, &p.x0, &opts).expect("valid problem");
         assert_eq!(s.status, Status::Converged, "{name}: {}", s.message);
         eprintln!(
             "{name}: {} iterations, {} QP solves, {} evaluations",
@@ -49,7 +44,7 @@ fn bench(c: &mut Criterion) {
             s.evaluations.total()
         );
         g.bench_function(name, |b| {
-            b.iter(|| minimize_sqp(black_box(&p), &p.x0, &opts, vec![]).expect("solves"))
+            b.iter(|| minimize(black_box(&p), &p.x0, &opts).expect("solves"))
         });
     }
     g.finish();

@@ -16,8 +16,8 @@
 use flexdyn::evaluate::Design;
 use flexdyn::model::ModelKind;
 use flexdyn::optimize::{
-    minimize_sqp, placement_problem, DesignObjective, FlapLayoutRules, OutputConstraint,
-    PlacementSpec, SqpOptions,
+    minimize, placement_problem, DesignObjective, FlapLayoutRules, Options, OutputConstraint,
+    PlacementSpec,
 };
 use flexdyn::report::flap_layout;
 use flexdyn::report::plot::write_svg;
@@ -96,7 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let p = placement_problem(v.clone(), &spec)?;
         let t = std::time::Instant::now();
-        let sol = minimize_sqp(&p, &p.z0(), &SqpOptions::default(), vec![])?;
+        let sol = minimize(&p, &p.z0(), &Options::default())?;
         let elapsed = t.elapsed();
         let x = p.to_physical(&sol.x);
         let ctl = format!("delta_{}", c.flap + 1);

@@ -23,7 +23,7 @@ use flexdyn::analysis::response::log_space;
 use flexdyn::evaluate::{evaluate, parse_speed, Design, Output, Request};
 use flexdyn::model::ModelKind;
 use flexdyn::optimize::{
-    minimize_sqp, DesignObjective, DesignProblem, EffortProblem, OutputConstraint, SqpOptions,
+    minimize, DesignObjective, DesignProblem, EffortProblem, Options, OutputConstraint,
 };
 use std::fmt::Write;
 
@@ -61,7 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let kt = parse_speed("1kt", v.units)?;
     let p = problem(&v, "40kt..100kt")?;
     let t = std::time::Instant::now();
-    let sol = minimize_sqp(&p, &p.inner().z0(), &SqpOptions::default(), vec![])?;
+    let sol = minimize(&p, &p.inner().z0(), &Options::default())?;
     let elapsed = t.elapsed();
     let x = p.inner().to_physical(&sol.x);
     let mut cl = v.clone();
@@ -148,7 +148,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for s in [60.0, 70.0, 80.0, 90.0, 100.0] {
         let band = format!("{}kt..{}kt", s - 2.0, s + 2.0);
         let ps = problem(&v, &band)?;
-        let so = minimize_sqp(&ps, &ps.inner().z0(), &SqpOptions::default(), vec![])?;
+        let so = minimize(&ps, &ps.inner().z0(), &Options::default())?;
         let xs = ps.inner().to_physical(&so.x);
         let _ = writeln!(
             md,

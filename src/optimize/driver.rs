@@ -1,7 +1,9 @@
-//! One call that runs the SQP solver under argmin's `Executor` (observers,
-//! checkpointing, resume) and turns the final state into a [`Solution`].
+//! The SQP solver under argmin's `Executor` (observers, checkpointing,
+//! resume), its final state turned into a [`Solution`]; reached through
+//! [`crate::optimize::minimize`] or the older [`minimize_sqp`].
 
 use super::checkpoint::JsonCheckpoint;
+use super::minimize::Options;
 use super::problem::{NlpProblem, OptimizeError};
 use super::solution::{
     opt_bound, ConstraintReport, ObjectiveReport, Solution, Status, VariableReport,
@@ -9,11 +11,12 @@ use super::solution::{
 use super::sqp::{Sqp, SqpSettings, SqpState};
 use argmin::core::checkpointing::CheckpointingFrequency;
 use argmin::core::observers::{Observe, ObserverMode};
-use argmin::core::{Executor, State, TerminationReason, KV};
+use argmin::core::{Executor, State, KV};
 use std::path::PathBuf;
 
 /// Where and how often to checkpoint, and whether to resume.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct CheckpointOptions {
     pub path: PathBuf,
     /// Save every this many iterations (1 = every iteration).
@@ -23,7 +26,29 @@ pub struct CheckpointOptions {
     pub resume: bool,
 }
 
+impl CheckpointOptions {
+    /// Checkpoint to `path` every iteration, without resuming.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        CheckpointOptions {
+            path: path.into(),
+            every: 1,
+            resume: false,
+        }
+    }
+    pub fn with_every(mut self, every: u64) -> Self {
+        self.every = every;
+        self
+    }
+    pub fn with_resume(mut self, resume: bool) -> Self {
+        self.resume = resume;
+        self
+    }
+}
+
+/// The options of [`minimize_sqp`] (the one [`Options`] of
+/// [`crate::optimize::minimize`] converts from them).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct SqpOptions {
     pub settings: SqpSettings,
     pub max_iterations: u64,
@@ -62,16 +87,46 @@ impl Observe<SqpState> for Boxed {
     }
 }
 
+impl SqpOptions {
+    /// The defaults with `settings`.
+    pub fn new(settings: SqpSettings) -> Self {
+        SqpOptions {
+            settings,
+            ..Default::default()
+        }
+    }
+    pub fn with_max_iterations(mut self, max_iterations: u64) -> Self {
+        self.max_iterations = max_iterations;
+        self
+    }
+    pub fn with_checkpoint(mut self, checkpoint: CheckpointOptions) -> Self {
+        self.checkpoint = Some(checkpoint);
+        self
+    }
+}
+
 /// Minimizes `problem` from `x0` by SQP. Setup errors (bad bounds, start
 /// point, settings, unreadable checkpoint, an error raised by an observer)
 /// are `Err`; everything that happens while iterating is a [`Status`].
+/// The same as [`crate::optimize::minimize_with`] with `Options::from(options)`.
 pub fn minimize_sqp<P: NlpProblem>(
     problem: P,
     x0: &[f64],
     options: &SqpOptions,
     observers: Vec<SqpObserver>,
 ) -> Result<Solution, OptimizeError> {
-    let solver = Sqp::new(options.settings.clone())?;
+    run_sqp(problem, x0, &Options::from(options), observers)
+}
+
+/// The SQP run of [`crate::optimize::minimize`].
+pub(super) fn run_sqp<P: NlpProblem>(
+    problem: P,
+    x0: &[f64],
+    options: &Options,
+    observers: Vec<SqpObserver>,
+) -> Result<Solution, OptimizeError> {
+    let settings = options.sqp_settings();
+    let solver = Sqp::new(settings.clone())?;
     let mut resumed = None;
     if let Some(cp) = options.checkpoint.as_ref().filter(|c| c.resume) {
         let read = JsonCheckpoint::read::<Sqp, SqpState>(&cp.path).map_err(|message| {
@@ -104,7 +159,7 @@ pub fn minimize_sqp<P: NlpProblem>(
         }
     }
     let objective_name = problem.objective_name();
-    let max_iters = options.max_iterations;
+    let max_iters = options.iteration_limit();
     let start = x0.to_vec();
     let mut exec = Executor::new(problem, solver)
         .ctrlc(false)
@@ -125,21 +180,19 @@ pub fn minimize_sqp<P: NlpProblem>(
             Ok(oe) => oe,
             Err(e) => OptimizeError::Solver(e.to_string()),
         })?;
-    let mut sol = sqp_solution(&result.state, &options.settings);
+    let mut sol = sqp_solution(&result.state, &settings);
     sol.objective.name = objective_name;
     Ok(sol)
 }
 
 /// The report of a finished (or stopped) SQP state.
 pub fn sqp_solution(st: &SqpState, settings: &SqpSettings) -> Solution {
-    let (status, message) = match (st.status, st.get_termination_reason()) {
-        (Some(s), _) => (s, st.message.clone()),
-        (None, Some(TerminationReason::MaxItersReached)) => (
-            Status::IterationLimit,
-            format!("{} iterations without convergence", st.iter),
-        ),
-        (None, Some(r)) => (Status::Interrupted, r.text().to_string()),
-        (None, None) => (Status::Interrupted, "not terminated".into()),
+    // The solver's own verdict when it stopped itself, argmin's otherwise.
+    let (status, message) = match st.status {
+        Some(s) => (s, st.message.clone()),
+        None => Status::from_termination(st.get_termination_reason(), || {
+            format!("{} iterations without convergence", st.iter)
+        }),
     };
     let ftol = settings.feasibility_tolerance;
     let near = |v: f64, b: f64| b.is_finite() && (v - b).abs() <= ftol * b.abs().max(1.0);
@@ -198,5 +251,6 @@ pub fn sqp_solution(st: &SqpState, settings: &SqpSettings) -> Solution {
         evaluations: st.evaluations,
         best_feasible: st.best.clone(),
         history: st.history.clone(),
+        fit: None,
     }
 }

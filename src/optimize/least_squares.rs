@@ -4,15 +4,18 @@
 //! `sigma^2 (J^T J)^-1` of the fitted parameters, their standard errors and
 //! correlation matrix (the linearized-regression formulas, e.g. Bates &
 //! Watts, *Nonlinear Regression Analysis*, 1988, Sec. 2.3; the NIST StRD
-//! certified standard deviations use the same definition).
+//! certified standard deviations use the same definition). Reached through
+//! [`crate::optimize::minimize`] (`Problem::least_squares`, method
+//! Gauss-Newton) or the older [`least_squares`].
 
 use super::kkt::KktResidual;
+use super::minimize::Options;
 use super::problem::{EvalError, OptimizeError, Variable};
 use super::solution::{
-    free_variable_reports, Evaluations, IterationRecord, ObjectiveReport, Solution, Status,
+    free_variable_reports, Evaluations, Fit, IterationRecord, ObjectiveReport, Solution, Status,
 };
 use argmin::core::observers::{Observe, ObserverMode};
-use argmin::core::{Executor, IterState, Jacobian, Operator, State, TerminationReason, KV};
+use argmin::core::{Executor, IterState, Jacobian, Operator, State, KV};
 use argmin::solver::gaussnewton::GaussNewtonLS;
 use argmin::solver::linesearch::condition::ArmijoCondition;
 use argmin::solver::linesearch::BacktrackingLineSearch;
@@ -31,7 +34,10 @@ pub trait LeastSquaresProblem {
     fn jacobian(&self, x: &[f64]) -> Result<DMatrix<f64>, EvalError>;
 }
 
+/// The options of [`least_squares`] (the one [`Options`] of
+/// [`crate::optimize::minimize`] converts from them).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct LeastSquaresOptions {
     pub max_iterations: u64,
     /// Converged when `|r|` (relative to `max(1, |r(x0)|)`) changes by less than this.
@@ -55,6 +61,7 @@ pub struct ResidualReport {
 
 /// Linearized statistics of a fit at its solution.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct FitStatistics {
     pub sum_of_squares: f64,
     pub degrees_of_freedom: usize,
@@ -117,6 +124,7 @@ pub fn fit_statistics(r: &[f64], jac: &DMatrix<f64>) -> FitStatistics {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct LeastSquaresSolution {
     /// Status, iterations, parameters; the objective is `r^T r`.
     pub solution: Solution,
@@ -127,13 +135,13 @@ pub struct LeastSquaresSolution {
 /// The argmin operator: residuals scaled by `1 / max(1, |r(x0)|)` (the
 /// Gauss-Newton step is invariant to it; it keeps argmin's line search,
 /// which works on `|r|`, well scaled).
-struct Adapter<'a, P> {
+struct Adapter<'a, P: ?Sized> {
     problem: &'a P,
     scale: f64,
     m: usize,
 }
 
-impl<P: LeastSquaresProblem> Adapter<'_, P> {
+impl<P: LeastSquaresProblem + ?Sized> Adapter<'_, P> {
     fn checked(&self, r: Vec<f64>) -> Result<DVector<f64>, argmin::core::Error> {
         if r.len() != self.m {
             return Err(EvalError::Shape {
@@ -153,7 +161,7 @@ impl<P: LeastSquaresProblem> Adapter<'_, P> {
     }
 }
 
-impl<P: LeastSquaresProblem> Operator for Adapter<'_, P> {
+impl<P: LeastSquaresProblem + ?Sized> Operator for Adapter<'_, P> {
     type Param = DVector<f64>;
     type Output = DVector<f64>;
     fn apply(&self, x: &DVector<f64>) -> Result<DVector<f64>, argmin::core::Error> {
@@ -161,7 +169,7 @@ impl<P: LeastSquaresProblem> Operator for Adapter<'_, P> {
     }
 }
 
-impl<P: LeastSquaresProblem> Jacobian for Adapter<'_, P> {
+impl<P: LeastSquaresProblem + ?Sized> Jacobian for Adapter<'_, P> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, x: &DVector<f64>) -> Result<DMatrix<f64>, argmin::core::Error> {
@@ -208,11 +216,32 @@ impl Observe<GState> for Recorder {
 }
 
 /// Fits `problem` from `x0` by Gauss-Newton with an Armijo line search.
+/// The same as [`crate::optimize::minimize`] of
+/// `Problem::least_squares(problem)` with `Options::from(options)`.
 pub fn least_squares<P: LeastSquaresProblem>(
     problem: &P,
     x0: &[f64],
     options: &LeastSquaresOptions,
 ) -> Result<LeastSquaresSolution, OptimizeError> {
+    let mut solution = run_gauss_newton(problem, x0, &Options::from(options))?;
+    let (residuals, statistics) = match solution.fit.take() {
+        Some(f) => (f.residuals, f.statistics),
+        None => return Err(OptimizeError::Solver("Gauss-Newton returned no fit".into())),
+    };
+    Ok(LeastSquaresSolution {
+        solution,
+        residuals,
+        statistics,
+    })
+}
+
+/// The Gauss-Newton run of [`crate::optimize::minimize`]: the solution
+/// with its [`Solution::fit`].
+pub(super) fn run_gauss_newton<P: LeastSquaresProblem + ?Sized>(
+    problem: &P,
+    x0: &[f64],
+    options: &Options,
+) -> Result<Solution, OptimizeError> {
     let vars = problem.variables();
     let names = problem.residual_names();
     let (n, m) = (vars.len(), names.len());
@@ -254,15 +283,15 @@ pub fn least_squares<P: LeastSquaresProblem>(
         name: "gauss-newton".into(),
         message: e.to_string(),
     };
-    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).map_err(bad)?);
+    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(options.armijo).map_err(bad)?);
     let solver = GaussNewtonLS::new(ls)
-        .with_tolerance(options.tolerance)
+        .with_tolerance(options.tolerance_value())
         .map_err(bad)?;
     let rec = Arc::new(Mutex::new((Vec::new(), None)));
     let result = Executor::new(adapter, solver)
         .configure(|s| {
             s.param(DVector::from_column_slice(x0))
-                .max_iters(options.max_iterations)
+                .max_iters(options.iteration_limit())
                 .counting(true)
         })
         .add_observer(Recorder(rec.clone()), ObserverMode::Always)
@@ -272,12 +301,8 @@ pub fn least_squares<P: LeastSquaresProblem>(
     let (status, message, x, iterations, counts) = match result {
         Ok(r) => {
             let st = r.state;
-            let (status, message) = match st.get_termination_reason() {
-                Some(TerminationReason::SolverConverged) => (Status::Converged, String::new()),
-                Some(TerminationReason::MaxItersReached) => (Status::IterationLimit, String::new()),
-                Some(r) => (Status::Interrupted, r.text().to_string()),
-                None => (Status::Interrupted, "not terminated".into()),
-            };
+            let (status, message) =
+                Status::from_termination(st.get_termination_reason(), String::new);
             let x = st
                 .get_param()
                 .map(|p| p.as_slice().to_vec())
@@ -291,13 +316,7 @@ pub fn least_squares<P: LeastSquaresProblem>(
             )
         }
         Err(e) => {
-            let (status, message) = match e.downcast_ref::<EvalError>() {
-                Some(ev @ EvalError::DerivativeUnavailable { .. }) => {
-                    (Status::DerivativeUnavailable, ev.to_string())
-                }
-                Some(ev) => (Status::EvaluationFailed, ev.to_string()),
-                None => (Status::LineSearchFailure, e.to_string()),
-            };
+            let (status, message) = Status::from_run_error(&e);
             let x = last.unwrap_or_else(|| x0.to_vec());
             (status, message, x, history.len() as u64, Default::default())
         }
@@ -311,7 +330,12 @@ pub fn least_squares<P: LeastSquaresProblem>(
     let grad = jac.transpose() * DVector::from_column_slice(&r);
     let stationarity = grad.amax();
     let count = |k: &str| counts.get(k).copied().unwrap_or(0);
-    let solution = Solution {
+    let residuals = names
+        .into_iter()
+        .zip(r)
+        .map(|(name, value)| ResidualReport { name, value })
+        .collect();
+    Ok(Solution {
         method: "gauss-newton (argmin, Armijo backtracking)".into(),
         status,
         message,
@@ -338,14 +362,9 @@ pub fn least_squares<P: LeastSquaresProblem>(
         },
         best_feasible: None,
         history,
-    };
-    Ok(LeastSquaresSolution {
-        solution,
-        residuals: names
-            .into_iter()
-            .zip(r)
-            .map(|(name, value)| ResidualReport { name, value })
-            .collect(),
-        statistics,
+        fit: Some(Fit {
+            residuals,
+            statistics,
+        }),
     })
 }

@@ -1,12 +1,15 @@
-//! Gradient-based optimization: a constrained SQP method (an argmin
-//! [`Solver`](argmin::core::Solver) whose QP subproblems clarabel solves),
-//! and argmin's own L-BFGS and Gauss-Newton for unconstrained and
-//! least-squares problems, all over one problem abstraction
-//! ([`NlpProblem`], [`LeastSquaresProblem`]).
+//! Gradient-based optimization through one entry, [`minimize`]: a
+//! constrained SQP method (an argmin [`Solver`](argmin::core::Solver) whose
+//! QP subproblems clarabel solves), and argmin's own L-BFGS and
+//! Gauss-Newton for unconstrained and least-squares problems, all over one
+//! problem abstraction ([`NlpProblem`], [`LeastSquaresProblem`]), one
+//! [`Options`] (its [`Method`] picks the solver; one tolerance vocabulary)
+//! and one [`Solution`]. [`conic`] is the crate's one clarabel set-up
+//! (the SQP subproblems and the trim programs).
 //!
 //! ```
-//! use flexdyn::optimize::{minimize_sqp, Constraint, Derivatives, EvalError, NlpProblem,
-//!     SqpOptions, Status, Values, Variable};
+//! use flexdyn::optimize::{minimize, Constraint, Derivatives, EvalError, Method, NlpProblem,
+//!     Options, Status, Values, Variable};
 //! use nalgebra::DMatrix;
 //! /// min x0^2 + x1^2 s.t. x0 + x1 = 1  ->  x = (0.5, 0.5)
 //! struct P;
@@ -21,7 +24,7 @@
 //!             jacobian: DMatrix::from_row_slice(1, 2, &[1.0, 1.0]) })
 //!     }
 //! }
-//! let sol = minimize_sqp(P, &[3.0, -1.0], &SqpOptions::default(), vec![])?;
+//! let sol = minimize(&P, &[3.0, -1.0], &Options::new(Method::Sqp).with_tolerance(1e-8))?;
 //! assert_eq!(sol.status, Status::Converged);
 //! assert!((sol.x[0] - 0.5).abs() < 1e-8 && (sol.constraints[0].multiplier + 1.0).abs() < 1e-6);
 //! # Ok::<(), flexdyn::optimize::OptimizeError>(())
@@ -36,6 +39,7 @@ mod driver;
 pub mod effort;
 pub mod kkt;
 pub mod least_squares;
+mod minimize;
 pub mod placement;
 pub mod problem;
 pub(crate) mod qp;
@@ -57,6 +61,7 @@ pub use least_squares::{
     fit_statistics, least_squares, FitStatistics, LeastSquaresOptions, LeastSquaresProblem,
     LeastSquaresSolution, ResidualReport,
 };
+pub use minimize::{minimize, minimize_with, Method, Options, Problem};
 pub use placement::{
     flap_layout_constraints, placement_problem, FlapLayoutRules, LayoutConstraint, PlacementSpec,
 };
@@ -64,8 +69,8 @@ pub use problem::{
     Constraint, Derivatives, EvalError, NlpProblem, OptimizeError, Values, Variable,
 };
 pub use solution::{
-    BestPoint, ConstraintReport, Evaluations, IterationRecord, ObjectiveReport, Solution, Status,
-    VariableReport,
+    BestPoint, ConstraintReport, Evaluations, Fit, IterationRecord, ObjectiveReport, Solution,
+    Status, VariableReport,
 };
 pub use sqp::{HessianMode, Sqp, SqpSettings, SqpState};
 pub use unconstrained::{minimize_lbfgs, LbfgsOptions};

@@ -255,6 +255,7 @@ pub(crate) fn check_hessian(h: &DMatrix<f64>, n: usize) -> Result<(), EvalError>
 /// Setup errors of an optimization (bad problem definition or start point):
 /// reported before any iteration, never a panic.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum OptimizeError {
     #[error("start point has {got} entries, the problem has {expected} variables")]
     StartLength { expected: usize, got: usize },
@@ -276,6 +277,14 @@ pub enum OptimizeError {
     StartEvaluation(EvalError),
     #[error("{method} does not handle {what}; use the SQP method")]
     Unsupported { method: String, what: String },
+    /// The method does not take the problem's form (Gauss-Newton takes a
+    /// least-squares problem, SQP and L-BFGS a nonlinear program).
+    #[error("method {method} takes {takes}, not {given}")]
+    ProblemForm {
+        method: String,
+        takes: String,
+        given: String,
+    },
     #[error("invalid setting {name}: {message}")]
     Setting { name: String, message: String },
     #[error("checkpoint {path}: {message}")]

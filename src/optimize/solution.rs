@@ -3,12 +3,16 @@
 //! history (for CSV and convergence charts). Serializable with serde.
 
 use super::kkt::KktResidual;
+use super::least_squares::{FitStatistics, ResidualReport};
+use super::problem::EvalError;
+use argmin::core::TerminationReason;
 use serde::{Deserialize, Serialize};
 
 /// How an optimization ended. Failures are statuses, never panics; the best
 /// feasible point seen is kept in [`Solution::best_feasible`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Status {
     /// Scaled KKT residual below the tolerance (or, for argmin's
     /// unconstrained and least-squares solvers, their own convergence test).
@@ -41,6 +45,34 @@ impl Status {
             Status::QpFailure => "qp_failure",
             Status::EvaluationFailed => "evaluation_failed",
             Status::Interrupted => "interrupted",
+        }
+    }
+
+    /// The one reading of argmin's termination reason (every solver run
+    /// under argmin's `Executor`): converged, iteration limit (with
+    /// `limit_message` as its message), anything else an interruption.
+    pub(crate) fn from_termination(
+        reason: Option<&TerminationReason>,
+        limit_message: impl FnOnce() -> String,
+    ) -> (Status, String) {
+        match reason {
+            Some(TerminationReason::SolverConverged) => (Status::Converged, String::new()),
+            Some(TerminationReason::MaxItersReached) => (Status::IterationLimit, limit_message()),
+            Some(r) => (Status::Interrupted, r.text().to_string()),
+            None => (Status::Interrupted, "not terminated".into()),
+        }
+    }
+
+    /// The status of an argmin run that ended in an error raised while
+    /// iterating: the problem's own [`EvalError`] (a missing derivative, or
+    /// an evaluation failure), otherwise the line search's.
+    pub(crate) fn from_run_error(e: &argmin::core::Error) -> (Status, String) {
+        match e.downcast_ref::<EvalError>() {
+            Some(ev @ EvalError::DerivativeUnavailable { .. }) => {
+                (Status::DerivativeUnavailable, ev.to_string())
+            }
+            Some(ev) => (Status::EvaluationFailed, ev.to_string()),
+            None => (Status::LineSearchFailure, e.to_string()),
         }
     }
 }
@@ -131,8 +163,17 @@ pub struct BestPoint {
     pub iteration: u64,
 }
 
+/// The residuals and statistics of a least-squares fit (Gauss-Newton).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct Fit {
+    pub residuals: Vec<ResidualReport>,
+    pub statistics: FitStatistics,
+}
+
 /// Everything a report needs about one optimization run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Solution {
     pub method: String,
     pub status: Status,
@@ -152,6 +193,9 @@ pub struct Solution {
     pub evaluations: Evaluations,
     pub best_feasible: Option<BestPoint>,
     pub history: Vec<IterationRecord>,
+    /// A least-squares fit's residuals and statistics (Gauss-Newton only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit: Option<Fit>,
 }
 
 pub(crate) fn opt_bound(b: f64) -> Option<f64> {

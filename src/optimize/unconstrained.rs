@@ -1,20 +1,25 @@
 //! Unconstrained problems by argmin's L-BFGS with its More-Thuente line
 //! search, over the same [`NlpProblem`] abstraction (no constraints, no
-//! finite bounds).
+//! finite bounds); reached through [`crate::optimize::minimize`] or the
+//! older [`minimize_lbfgs`].
 
 use super::kkt::KktResidual;
+use super::minimize::Options;
 use super::problem::{validate_start, EvalError, NlpProblem, OptimizeError};
 use super::solution::{
     free_variable_reports, Evaluations, IterationRecord, ObjectiveReport, Solution, Status,
 };
 use argmin::core::observers::{Observe, ObserverMode};
-use argmin::core::{CostFunction, Executor, Gradient, IterState, State, TerminationReason, KV};
+use argmin::core::{CostFunction, Executor, Gradient, IterState, State, KV};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use std::sync::{Arc, Mutex};
 
-/// L-BFGS settings.
+/// L-BFGS settings of [`minimize_lbfgs`] (the one [`Options`] of
+/// [`crate::optimize::minimize`] converts from them: `tolerance_grad` is its
+/// `tolerance`, `tolerance_cost` its `objective_change_tolerance`).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct LbfgsOptions {
     /// Number of stored correction pairs.
     pub memory: usize,
@@ -36,9 +41,9 @@ impl Default for LbfgsOptions {
     }
 }
 
-struct Adapter<'a, P>(&'a P);
+struct Adapter<'a, P: ?Sized>(&'a P);
 
-impl<P: NlpProblem> CostFunction for Adapter<'_, P> {
+impl<P: NlpProblem + ?Sized> CostFunction for Adapter<'_, P> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Vec<f64>) -> Result<f64, argmin::core::Error> {
@@ -53,7 +58,7 @@ impl<P: NlpProblem> CostFunction for Adapter<'_, P> {
     }
 }
 
-impl<P: NlpProblem> Gradient for Adapter<'_, P> {
+impl<P: NlpProblem + ?Sized> Gradient for Adapter<'_, P> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, x: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
@@ -111,11 +116,21 @@ fn inf_norm(v: &[f64]) -> f64 {
 
 /// Minimizes an unconstrained problem by L-BFGS. The problem must have no
 /// constraints and no finite bounds (use [`crate::optimize::minimize_sqp`]
-/// otherwise).
+/// otherwise). The same as [`crate::optimize::minimize`] with
+/// `Options::from(options)`.
 pub fn minimize_lbfgs<P: NlpProblem>(
     problem: &P,
     x0: &[f64],
     options: &LbfgsOptions,
+) -> Result<Solution, OptimizeError> {
+    run_lbfgs(problem, x0, &Options::from(options))
+}
+
+/// The L-BFGS run of [`crate::optimize::minimize`].
+pub(super) fn run_lbfgs<P: NlpProblem + ?Sized>(
+    problem: &P,
+    x0: &[f64],
+    options: &Options,
 ) -> Result<Solution, OptimizeError> {
     let vars = problem.variables();
     let cons = problem.constraints();
@@ -145,15 +160,15 @@ pub fn minimize_lbfgs<P: NlpProblem>(
         message: e.to_string(),
     };
     let solver = LBFGS::new(MoreThuenteLineSearch::new(), options.memory.max(1))
-        .with_tolerance_grad(options.tolerance_grad)
+        .with_tolerance_grad(options.tolerance_value())
         .map_err(bad)?
-        .with_tolerance_cost(options.tolerance_cost)
+        .with_tolerance_cost(options.objective_change_tolerance)
         .map_err(bad)?;
     let history = Arc::new(Mutex::new(Vec::new()));
     let result = Executor::new(Adapter(problem), solver)
         .configure(|s| {
             s.param(x0.clone())
-                .max_iters(options.max_iterations)
+                .max_iters(options.iteration_limit())
                 .counting(true)
         })
         .add_observer(Recorder(history.clone()), ObserverMode::Always)
@@ -163,12 +178,8 @@ pub fn minimize_lbfgs<P: NlpProblem>(
     let (status, message, x, f, iterations, counts) = match result {
         Ok(r) => {
             let st = r.state;
-            let (status, message) = match st.get_termination_reason() {
-                Some(TerminationReason::SolverConverged) => (Status::Converged, String::new()),
-                Some(TerminationReason::MaxItersReached) => (Status::IterationLimit, String::new()),
-                Some(r) => (Status::Interrupted, r.text().to_string()),
-                None => (Status::Interrupted, "not terminated".into()),
-            };
+            let (status, message) =
+                Status::from_termination(st.get_termination_reason(), String::new);
             let x = st
                 .get_best_param()
                 .or(st.get_param())
@@ -184,13 +195,7 @@ pub fn minimize_lbfgs<P: NlpProblem>(
             )
         }
         Err(e) => {
-            let (status, message) = match e.downcast_ref::<EvalError>() {
-                Some(ev @ EvalError::DerivativeUnavailable { .. }) => {
-                    (Status::DerivativeUnavailable, ev.to_string())
-                }
-                Some(ev) => (Status::EvaluationFailed, ev.to_string()),
-                None => (Status::LineSearchFailure, e.to_string()),
-            };
+            let (status, message) = Status::from_run_error(&e);
             // argmin does not hand back the state on error: report the last
             // recorded iterate's objective with the start point.
             (
@@ -237,5 +242,6 @@ pub fn minimize_lbfgs<P: NlpProblem>(
         },
         best_feasible: None,
         history,
+        fit: None,
     })
 }

@@ -15,19 +15,14 @@
 
 use flexdyn::optimize::test_problems::{Kind, TestProblem};
 use flexdyn::optimize::{
-    check_derivatives_fd, minimize_sqp, HessianMode, Solution, SqpOptions, SqpSettings, Status,
+    check_derivatives_fd, minimize, HessianMode, Method, Options, Solution, Status,
 };
 
 fn run(p: &TestProblem, hessian: HessianMode) -> Solution {
-    let opts = SqpOptions {
-        settings: SqpSettings {
-            hessian,
-            ..Default::default()
-        },
-        max_iterations: 200,
-        checkpoint: None,
-    };
-    minimize_sqp(p, &p.x0, &opts, vec![]).expect("valid problem")
+    let opts = Options::new(Method::Sqp)
+        .with_hessian(hessian)
+        .with_max_iterations(200);
+    minimize(p, &p.x0, &opts).expect("valid problem")
 }
 
 const MODES: [HessianMode; 2] = [HessianMode::Bfgs, HessianMode::Exact];

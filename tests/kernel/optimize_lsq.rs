@@ -2,8 +2,9 @@
 //! and the least-squares statistics.
 
 use flexdyn::optimize::{
-    least_squares, minimize_lbfgs, Derivatives, EvalError, LbfgsOptions, LeastSquaresOptions,
-    LeastSquaresProblem, NlpProblem, OptimizeError, Status, Values, Variable,
+    least_squares, minimize, minimize_lbfgs, minimize_sqp, Derivatives, EvalError, LbfgsOptions,
+    LeastSquaresOptions, LeastSquaresProblem, Method, NlpProblem, OptimizeError, Options, Problem,
+    SqpOptions, Status, Values, Variable,
 };
 use nalgebra::DMatrix;
 
@@ -218,4 +219,66 @@ fn lbfgs_solves_rosenbrock() {
         minimize_lbfgs(&hs, &hs.x0, &LbfgsOptions::default()),
         Err(OptimizeError::Unsupported { .. })
     ));
+}
+
+/// The one entry `minimize` runs the same three solvers as the older
+/// functions, to the bit, with the one tolerance vocabulary
+/// (`tolerance` is SQP's KKT bound, L-BFGS's gradient bound and
+/// Gauss-Newton's residual-change bound), and refuses a method that does
+/// not take the problem's form.
+#[test]
+fn one_entry_runs_each_method_as_its_own_function() {
+    let hs = flexdyn::optimize::test_problems::TestProblem::new(
+        flexdyn::optimize::test_problems::Kind::Hs71,
+    );
+    let mut sqp = SqpOptions::default();
+    sqp.settings.tolerance = 1e-10;
+    let old = minimize_sqp(&hs, &hs.x0, &sqp, vec![]).unwrap();
+    let new = minimize(
+        &hs,
+        &hs.x0,
+        &Options::new(Method::Sqp).with_tolerance(1e-10),
+    )
+    .unwrap();
+    assert_eq!(old, new);
+    assert_eq!(new.status, Status::Converged);
+
+    let mut lbfgs = LbfgsOptions::default();
+    lbfgs.tolerance_grad = 1e-6;
+    let old = minimize_lbfgs(&Rosenbrock, &[-1.2, 1.0], &lbfgs).unwrap();
+    let o = Options::new(Method::Lbfgs).with_tolerance(1e-6);
+    let new = minimize(&Rosenbrock, &[-1.2, 1.0], &o).unwrap();
+    assert_eq!(old, new);
+    assert!(new.iterations > 10);
+
+    let t: Vec<f64> = (0..8).map(|i| 0.5 * i as f64).collect();
+    let y: Vec<f64> = t.iter().map(|t| 1.0 + 0.3 * t + 0.01 * t * t).collect();
+    let line = Line { t, y };
+    let old = least_squares(&line, &[0.0, 0.0], &LeastSquaresOptions::default()).unwrap();
+    let o = Options::new(Method::GaussNewton);
+    let new = minimize(Problem::least_squares(&line), &[0.0, 0.0], &o).unwrap();
+    let fit = new
+        .fit
+        .clone()
+        .expect("a Gauss-Newton solution carries its fit");
+    assert_eq!(fit.statistics, old.statistics);
+    assert_eq!(fit.residuals, old.residuals);
+    assert_eq!(
+        (&new.x, new.iterations),
+        (&old.solution.x, old.solution.iterations)
+    );
+    assert_eq!(new.history, old.solution.history);
+
+    let e = minimize(&Rosenbrock, &[0.0, 0.0], &o).unwrap_err();
+    assert!(matches!(e, OptimizeError::ProblemForm { .. }), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "method gauss-newton takes a least-squares problem, not a nonlinear program"
+    );
+    let e = minimize(
+        Problem::least_squares(&line),
+        &[0.0, 0.0],
+        &Options::default(),
+    );
+    assert!(matches!(e, Err(OptimizeError::ProblemForm { .. })));
 }

@@ -29,13 +29,8 @@ fn interrupted_run_resumes_to_the_same_optimum() {
     let dir = std::env::temp_dir().join(format!("flexdyn-optim-resume-{}", std::process::id()));
     let path = dir.join("hs71.json");
     let _ = std::fs::remove_file(&path);
-    let with_cp = |resume: bool| SqpOptions {
-        checkpoint: Some(CheckpointOptions {
-            path: path.clone(),
-            every: 1,
-            resume,
-        }),
-        ..Default::default()
+    let with_cp = |resume: bool| {
+        SqpOptions::default().with_checkpoint(CheckpointOptions::new(&path).with_resume(resume))
     };
     let reference = minimize_sqp(&p, &p.x0, &SqpOptions::default(), vec![]).unwrap();
     assert_eq!(reference.status, Status::Converged);

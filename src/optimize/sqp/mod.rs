@@ -46,8 +46,10 @@ pub enum HessianMode {
     Exact,
 }
 
-/// SQP settings (all have defaults).
+/// SQP settings (all have defaults; [`crate::optimize::Options::sqp_settings`]
+/// gives them from the one option struct).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct SqpSettings {
     /// Convergence: scaled KKT residual ([`crate::optimize::KktResidual`]) at most this.
     pub tolerance: f64,
@@ -106,7 +108,7 @@ impl SqpSettings {
 
 /// The SQP solver. Use it with argmin's `Executor` (state [`SqpState`],
 /// start point via `configure(|s| s.param(x0).max_iters(k))`), or through
-/// [`crate::optimize::minimize_sqp`].
+/// [`crate::optimize::minimize`].
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Sqp {
     pub settings: SqpSettings,
