@@ -8,7 +8,7 @@ use super::fields::{check_range, field, nearest_hint, output, quantity, speed_at
 use crate::evaluate::Design;
 use crate::model::ModelKind;
 use crate::optimize::{
-    DesignObjective, DesignProblem, HessianMode, LinearConstraint, OutputConstraint,
+    DesignObjective, DesignProblem, HessianMode, LinearConstraint, Options, OutputConstraint,
 };
 use crate::vehicle::file::Section;
 use crate::vehicle::Vehicle;
@@ -139,24 +139,9 @@ pub(crate) const OPTIMIZE_KEYS: Section = Section {
     ],
 };
 
-/// The method of an `[optimize]` section.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
-    Sqp,
-    Lbfgs,
-    GaussNewton,
-}
-
-impl Method {
-    pub const NAMES: [&'static str; 3] = ["sqp", "lbfgs", "gauss-newton"];
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Sqp => "sqp",
-            Method::Lbfgs => "lbfgs",
-            Method::GaussNewton => "gauss-newton",
-        }
-    }
-}
+/// The method of an `[optimize]` section: the optimizer's own
+/// [`crate::optimize::Method`] (`sqp`, `lbfgs`, `gauss-newton`).
+pub use crate::optimize::Method;
 
 /// One least-squares residual `(output - target) / sigma`.
 #[derive(Debug, Clone, PartialEq)]
@@ -187,10 +172,72 @@ pub struct Built {
     pub feedback: Option<super::feedback::FeedbackPlan>,
 }
 
+impl Built {
+    /// The optimizer options of the section (method, iterations,
+    /// tolerance, Hessian; no checkpoint).
+    pub fn options(&self) -> Options {
+        let mut o = Options::new(self.method)
+            .with_max_iterations(self.max_iterations)
+            .with_hessian(self.hessian);
+        o.tolerance = self.tolerance;
+        o
+    }
+}
+
+/// The section's top-level settings, checked.
+struct Settings {
+    model: ModelKind,
+    method: Method,
+    hessian: HessianMode,
+}
+
 impl OptimizeSpec {
     /// Check the section against `v` and build the problem. `file` names
-    /// the study file in errors.
+    /// the study file in errors. The checks run in the order of the
+    /// steps below (the first failing one is reported).
     pub fn build(&self, file: &str, v: &Vehicle<f64>) -> Result<Built, crate::Error> {
+        let settings = self.settings(file)?;
+        let method = settings.method;
+        let design = self.design(file, v, method)?;
+        let objective = self.objective(file, method)?;
+        let mut constraints = self.constraints(file, v, method)?;
+        let residuals = self.residuals(file, v, method)?;
+        if method == Method::GaussNewton {
+            constraints = residuals.iter().map(|r| r.constraint.clone()).collect();
+        }
+        let linear = self.linear(file)?;
+        let effort =
+            method != Method::GaussNewton && matches!(objective, DesignObjective::Feasibility);
+        let objective = effort_objective(file, method, effort, objective, &constraints)?;
+        let feedback = self
+            .suppression
+            .as_ref()
+            .map(|f| f.plan(file, v, &constraints))
+            .transpose()?;
+        let problem = problem(
+            file,
+            &settings,
+            design,
+            objective,
+            constraints,
+            linear,
+            effort,
+        )?;
+        Ok(Built {
+            method,
+            model: settings.model,
+            max_iterations: self.max_iterations.unwrap_or(100),
+            tolerance: self.tolerance,
+            hessian: settings.hessian,
+            problem,
+            residuals,
+            effort,
+            feedback,
+        })
+    }
+
+    /// `model`, `method`, `hessian`, `max_iterations`, `tolerance`.
+    fn settings(&self, file: &str) -> Result<Settings, crate::Error> {
         let model = ModelKind::parse(&self.model).ok_or_else(|| {
             field(
                 file,
@@ -202,22 +249,17 @@ impl OptimizeSpec {
                 ),
             )
         })?;
-        let method = match self.method.as_str() {
-            "sqp" => Method::Sqp,
-            "lbfgs" => Method::Lbfgs,
-            "gauss-newton" => Method::GaussNewton,
-            other => {
-                return Err(field(
-                    file,
-                    "method",
-                    format!(
-                        "unknown method `{}`{}",
-                        crate::fmt::printable(other, 40),
-                        nearest_hint(other, &Method::NAMES)
-                    ),
-                ))
-            }
-        };
+        let method = Method::from_name(&self.method).ok_or_else(|| {
+            field(
+                file,
+                "method",
+                format!(
+                    "unknown method `{}`{}",
+                    crate::fmt::printable(&self.method, 40),
+                    nearest_hint(&self.method, &Method::NAMES)
+                ),
+            )
+        })?;
         let hessian = match self.hessian.as_deref() {
             None | Some("bfgs") => HessianMode::Bfgs,
             Some("exact") => HessianMode::Exact,
@@ -252,11 +294,21 @@ impl OptimizeSpec {
                 ));
             }
         }
+        Ok(Settings {
+            model,
+            method,
+            hessian,
+        })
+    }
+
+    /// `[[optimize.variables]]`: the design with its variables and start values.
+    fn design(&self, file: &str, v: &Vehicle<f64>, method: Method) -> Result<Design, crate::Error> {
         if self.variables.is_empty() {
             return Err(field(
                 file,
                 "variables",
-                "give at least one [[optimize.variables]] with `param` (a registry name: `flexdyn params FILE`)",
+                "give at least one [[optimize.variables]] with `param` \
+                 (a registry name: `flexdyn params FILE`)",
             ));
         }
         let mut design = Design::new(v.clone());
@@ -291,13 +343,19 @@ impl OptimizeSpec {
                 ));
             }
         }
-        let objective = match (method, &self.objective) {
+        Ok(design)
+    }
+
+    /// `[optimize.objective]` (`Feasibility` stands for `feedback_effort`
+    /// outside `gauss-newton`).
+    fn objective(&self, file: &str, method: Method) -> Result<DesignObjective, crate::Error> {
+        let o = match (method, &self.objective) {
             (Method::GaussNewton, Some(_)) => return Err(field(
                 file,
                 "objective",
                 "`gauss-newton` minimizes the [[optimize.residuals]]: remove [optimize.objective]",
             )),
-            (Method::GaussNewton, None) => DesignObjective::Feasibility,
+            (Method::GaussNewton, None) => return Ok(DesignObjective::Feasibility),
             (_, None) => {
                 return Err(field(
                     file,
@@ -305,32 +363,41 @@ impl OptimizeSpec {
                     "missing: give [optimize.objective] with `minimize` or `maximize`",
                 ))
             }
-            (_, Some(o)) => match (&o.minimize, &o.maximize) {
-                (Some(_), Some(_)) | (None, None) => {
-                    return Err(field(
-                        file,
-                        "objective",
-                        "give exactly one of `minimize` and `maximize`",
-                    ))
-                }
-                (Some(m), None) if m == "design_change" => DesignObjective::DesignChange,
-                (Some(m), None) if m == EFFORT => DesignObjective::Feasibility,
-                (Some(m), None) => {
-                    DesignObjective::Minimize(output(file, "objective.minimize".into(), m)?)
-                }
-                (None, Some(m)) if m == "design_change" || m == EFFORT => {
-                    return Err(field(
-                        file,
-                        "objective.maximize",
-                        format!("`{m}` can only be minimized"),
-                    ))
-                }
-                (None, Some(m)) => {
-                    DesignObjective::Maximize(output(file, "objective.maximize".into(), m)?)
-                }
-            },
+            (_, Some(o)) => o,
         };
-        let mut constraints = Vec::new();
+        Ok(match (&o.minimize, &o.maximize) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(field(
+                    file,
+                    "objective",
+                    "give exactly one of `minimize` and `maximize`",
+                ))
+            }
+            (Some(m), None) if m == "design_change" => DesignObjective::DesignChange,
+            (Some(m), None) if m == EFFORT => DesignObjective::Feasibility,
+            (Some(m), None) => {
+                DesignObjective::Minimize(output(file, "objective.minimize".into(), m)?)
+            }
+            (None, Some(m)) if m == "design_change" || m == EFFORT => {
+                return Err(field(
+                    file,
+                    "objective.maximize",
+                    format!("`{m}` can only be minimized"),
+                ))
+            }
+            (None, Some(m)) => {
+                DesignObjective::Maximize(output(file, "objective.maximize".into(), m)?)
+            }
+        })
+    }
+
+    /// `[[optimize.constraints]]` (and which methods take constraints).
+    fn constraints(
+        &self,
+        file: &str,
+        v: &Vehicle<f64>,
+        method: Method,
+    ) -> Result<Vec<OutputConstraint>, crate::Error> {
         if method == Method::GaussNewton && !self.constraints.is_empty() {
             return Err(field(
                 file,
@@ -352,6 +419,7 @@ impl OptimizeSpec {
                 "`lbfgs` is unconstrained: use `sqp` for constraints",
             ));
         }
+        let mut constraints = Vec::new();
         for (k, c) in self.constraints.iter().enumerate() {
             let p = |s: &str| format!("constraints[{k}].{s}");
             let o = output(file, p("output"), &c.output)?;
@@ -387,64 +455,53 @@ impl OptimizeSpec {
                 at,
             });
         }
-        let mut residuals = Vec::new();
-        if method == Method::GaussNewton {
-            if self.residuals.is_empty() {
-                return Err(field(
+        Ok(constraints)
+    }
+
+    /// `[[optimize.residuals]]` of a `gauss-newton` section (none otherwise).
+    fn residuals(
+        &self,
+        file: &str,
+        v: &Vehicle<f64>,
+        method: Method,
+    ) -> Result<Vec<Residual>, crate::Error> {
+        if method != Method::GaussNewton {
+            return match self.residuals.is_empty() {
+                true => Ok(Vec::new()),
+                false => Err(field(
                     file,
                     "residuals",
-                    "`gauss-newton` needs [[optimize.residuals]] (output, target, sigma)",
-                ));
-            }
-            for (k, r) in self.residuals.iter().enumerate() {
-                let p = |s: &str| format!("residuals[{k}].{s}");
-                let o = output(file, p("output"), &r.output)?;
-                let target = quantity(v, &r.target).map_err(|m| field(file, p("target"), m))?;
-                let sigma = r.sigma.unwrap_or(target.abs());
-                if !(sigma.is_finite() && sigma > 0.0) {
-                    return Err(field(
-                        file,
-                        p("sigma"),
-                        format!(
-                            "expected a positive standard deviation, found {sigma} (the default is |target|, so give `sigma` when the target is 0)"
-                        ),
-                    ));
-                }
-                let at = speed_at(file, v, p("at"), &r.at)?;
-                check_range(file, v, &o, &r.range, p("range"))?;
-                let constraint = OutputConstraint {
-                    output: o,
-                    range: r.range.clone(),
-                    lower: target,
-                    upper: target,
-                    at,
-                };
-                residuals.push(Residual {
-                    constraint,
-                    target,
-                    sigma,
-                    source: r.source.clone(),
-                });
-            }
-            if residuals.len() < self.variables.len() {
-                return Err(field(
-                    file,
-                    "residuals",
-                    format!(
-                        "{} residuals cannot determine {} parameters",
-                        residuals.len(),
-                        self.variables.len()
-                    ),
-                ));
-            }
-            constraints = residuals.iter().map(|r| r.constraint.clone()).collect();
-        } else if !self.residuals.is_empty() {
+                    "residuals are fitted by `method = \"gauss-newton\"`",
+                )),
+            };
+        }
+        if self.residuals.is_empty() {
             return Err(field(
                 file,
                 "residuals",
-                "residuals are fitted by `method = \"gauss-newton\"`",
+                "`gauss-newton` needs [[optimize.residuals]] (output, target, sigma)",
             ));
         }
+        let mut residuals = Vec::new();
+        for (k, r) in self.residuals.iter().enumerate() {
+            residuals.push(residual(file, v, k, r)?);
+        }
+        if residuals.len() < self.variables.len() {
+            return Err(field(
+                file,
+                "residuals",
+                format!(
+                    "{} residuals cannot determine {} parameters",
+                    residuals.len(),
+                    self.variables.len()
+                ),
+            ));
+        }
+        Ok(residuals)
+    }
+
+    /// `[[optimize.linear]]`: terms over the design variables.
+    fn linear(&self, file: &str) -> Result<Vec<LinearConstraint>, crate::Error> {
         let names: Vec<String> = self.variables.iter().map(|x| x.param.clone()).collect();
         let mut linear = Vec::new();
         for (k, l) in self.linear.iter().enumerate() {
@@ -475,64 +532,106 @@ impl OptimizeSpec {
                 upper: l.upper.unwrap_or(f64::INFINITY),
             });
         }
-        let effort =
-            method != Method::GaussNewton && matches!(objective, DesignObjective::Feasibility);
-        let objective = match (effort, constraints.first()) {
-            (false, _) => objective,
-            (true, _) if method != Method::Sqp => {
-                return Err(field(
-                    file,
-                    "objective.minimize",
-                    "`feedback_effort` is solved by `method = \"sqp\"`",
-                ))
-            }
-            (true, None) => {
-                return Err(field(
-                    file,
-                    "objective.minimize",
-                    "`feedback_effort` without constraints is minimized by gain 0: give \
-                     [[optimize.constraints]] (e.g. a `ks_damping` margin over a range)",
-                ))
-            }
-            // the inner objective (unused) shares the first constraint's evaluation
-            (true, Some(c)) => DesignObjective::Minimize(c.output.clone()),
-        };
-        let feedback = self
-            .suppression
-            .as_ref()
-            .map(|f| f.plan(file, v, &constraints))
-            .transpose()?;
-        let problem = DesignProblem::new(design, model, objective, constraints)
-            .and_then(|p| p.with_linear(linear))
-            .map_err(|e| field(file, "", e.to_string()))?;
-        if effort {
-            crate::optimize::EffortProblem::new(problem.clone())
-                .map_err(|e| field(file, "objective.minimize", e.to_string()))?;
-        }
-        if hessian == HessianMode::Exact && !problem.has_hessian() {
-            return Err(field(
-                file,
-                "hessian",
-                "`exact` needs second derivatives of every output; flutter/divergence crossings, \
-                 ks_damping and zeros have none: use `bfgs`",
-            ));
-        }
-        // Evaluate once at the start, so that an output that does not exist
-        // for this aircraft (a mode name, a crossing out of range) is a
-        // field error now, not a failed first iteration.
-        problem
-            .physical(problem.x0())
-            .map_err(|e| field(file, "", format!("at the start design: {e}")))?;
-        Ok(Built {
-            method,
-            model,
-            max_iterations: self.max_iterations.unwrap_or(100),
-            tolerance: self.tolerance,
-            hessian,
-            problem,
-            residuals,
-            effort,
-            feedback,
-        })
+        Ok(linear)
     }
+}
+
+/// One `[[optimize.residuals]]` entry `k`.
+fn residual(
+    file: &str,
+    v: &Vehicle<f64>,
+    k: usize,
+    r: &ResidualSpec,
+) -> Result<Residual, crate::Error> {
+    let p = |s: &str| format!("residuals[{k}].{s}");
+    let o = output(file, p("output"), &r.output)?;
+    let target = quantity(v, &r.target).map_err(|m| field(file, p("target"), m))?;
+    let sigma = r.sigma.unwrap_or(target.abs());
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(field(
+            file,
+            p("sigma"),
+            format!(
+                "expected a positive standard deviation, found {sigma} (the default is \
+                 |target|, so give `sigma` when the target is 0)"
+            ),
+        ));
+    }
+    let at = speed_at(file, v, p("at"), &r.at)?;
+    check_range(file, v, &o, &r.range, p("range"))?;
+    let constraint = OutputConstraint {
+        output: o,
+        range: r.range.clone(),
+        lower: target,
+        upper: target,
+        at,
+    };
+    Ok(Residual {
+        constraint,
+        target,
+        sigma,
+        source: r.source.clone(),
+    })
+}
+
+/// The inner objective of a `feedback_effort` section: the first
+/// constraint's output (unused, it shares that evaluation); other
+/// objectives pass through.
+fn effort_objective(
+    file: &str,
+    method: Method,
+    effort: bool,
+    objective: DesignObjective,
+    constraints: &[OutputConstraint],
+) -> Result<DesignObjective, crate::Error> {
+    match (effort, constraints.first()) {
+        (false, _) => Ok(objective),
+        (true, _) if method != Method::Sqp => Err(field(
+            file,
+            "objective.minimize",
+            "`feedback_effort` is solved by `method = \"sqp\"`",
+        )),
+        (true, None) => Err(field(
+            file,
+            "objective.minimize",
+            "`feedback_effort` without constraints is minimized by gain 0: give \
+             [[optimize.constraints]] (e.g. a `ks_damping` margin over a range)",
+        )),
+        (true, Some(c)) => Ok(DesignObjective::Minimize(c.output.clone())),
+    }
+}
+
+/// The design problem, checked: the effort wrapper builds, an exact
+/// Hessian exists, and the start design evaluates.
+fn problem(
+    file: &str,
+    settings: &Settings,
+    design: Design,
+    objective: DesignObjective,
+    constraints: Vec<OutputConstraint>,
+    linear: Vec<LinearConstraint>,
+    effort: bool,
+) -> Result<DesignProblem, crate::Error> {
+    let problem = DesignProblem::new(design, settings.model, objective, constraints)
+        .and_then(|p| p.with_linear(linear))
+        .map_err(|e| field(file, "", e.to_string()))?;
+    if effort {
+        crate::optimize::EffortProblem::new(problem.clone())
+            .map_err(|e| field(file, "objective.minimize", e.to_string()))?;
+    }
+    if settings.hessian == HessianMode::Exact && !problem.has_hessian() {
+        return Err(field(
+            file,
+            "hessian",
+            "`exact` needs second derivatives of every output; flutter/divergence crossings, \
+             ks_damping and zeros have none: use `bfgs`",
+        ));
+    }
+    // Evaluate once at the start, so that an output that does not exist
+    // for this aircraft (a mode name, a crossing out of range) is a
+    // field error now, not a failed first iteration.
+    problem
+        .physical(problem.x0())
+        .map_err(|e| field(file, "", format!("at the start design: {e}")))?;
+    Ok(problem)
 }
