@@ -43,6 +43,12 @@ pub enum Error {
     },
     #[error("{path}: cannot write: {message}")]
     Write { path: String, message: String },
+    /// An optimizer setup error (bad problem, start point or settings).
+    #[error(transparent)]
+    Optimize(#[from] crate::optimize::OptimizeError),
+    /// A failure of an `[optimize]` study section after its field checks.
+    #[error(transparent)]
+    OptimizeStudy(#[from] crate::study::optimize::OptimizeStudyError),
 }
 
 /// Write `contents` to `path`; an I/O failure is [`Error::Write`] naming

@@ -6,7 +6,7 @@
 use super::paths::make_dir;
 use super::{emit, print_json};
 use crate::optimize::{CheckpointOptions, SqpState};
-use crate::study::optimize::{optimize_study, RunOptions, CHECKPOINT};
+use crate::study::optimize::{optimize_study, OptimizeStudyError, RunOptions, CHECKPOINT};
 use crate::{study, Error};
 use argmin::core::observers::Observe;
 use argmin::core::KV;
@@ -53,11 +53,7 @@ pub fn run(path: &Path, out: Option<PathBuf>, json: bool, resume: bool) -> Resul
         );
     }
     let mut options = RunOptions {
-        checkpoint: Some(CheckpointOptions {
-            path: cp.clone(),
-            every: 1,
-            resume,
-        }),
+        checkpoint: Some(CheckpointOptions::new(cp.clone()).with_resume(resume)),
         observers: Vec::new(),
     };
     if std::io::stderr().is_terminal() {
@@ -87,7 +83,7 @@ pub fn run(path: &Path, out: Option<PathBuf>, json: bool, resume: bool) -> Resul
     if json {
         match &results.optimize {
             Some(doc) => print_json(&doc.to_json()),
-            None => Err(Error::usage("no [optimize] results")),
+            None => Err(OptimizeStudyError::NoResults.into()),
         }
     } else {
         emit(&report);

@@ -428,3 +428,69 @@ fn linear_and_multi_point_constraints_and_the_exact_hessian() {
         docs[0].iterations, docs[1].iterations
     );
 }
+
+/// Failures after the field checks are typed: a caller matches the step
+/// and the optimizer's own error under the study's context, and the
+/// message is the one the section has always printed.
+#[test]
+fn optimizer_failures_are_typed_errors() {
+    use flexdyn::optimize::OptimizeError;
+    use flexdyn::study::optimize::{OptimizeStudyError, Step};
+    let typed_study = |tag: &str, optimize: &str| {
+        let dir = tempdir(tag);
+        let aircraft = std::fs::canonicalize("studies/maewing2.toml").unwrap();
+        let p = dir.join("s.toml");
+        let text = format!(
+            "name = \"t\"\naircraft = {:?}\n{optimize}",
+            aircraft.display().to_string()
+        );
+        std::fs::write(&p, text).unwrap();
+        (dir, p)
+    };
+    let (dir, p) = typed_study(
+        "typed_lbfgs",
+        &format!(
+            "[optimize]\nmethod = \"lbfgs\"\n{VARS}\
+             [optimize.objective]\nminimize = \"design_change\"\n"
+        ),
+    );
+    let s = flexdyn::study::load(&p).unwrap();
+    let e = optimize_study(&s, RunOptions::default()).unwrap_err();
+    let text = e.to_string();
+    let flexdyn::Error::Context { source, .. } = e else {
+        panic!("expected the study's context: {text}")
+    };
+    assert!(
+        matches!(
+            *source,
+            flexdyn::Error::OptimizeStudy(OptimizeStudyError::Optimizer {
+                step: Step::Solve,
+                source: OptimizeError::Unsupported { .. },
+            })
+        ),
+        "{source:?}"
+    );
+    assert!(
+        text.ends_with(
+            "[optimize]: optimize: lbfgs does not handle bounds (variable mass.iyy); \
+             use the SQP method"
+        ),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+
+    let (dir, p) = typed_study("typed_none", "");
+    let s = flexdyn::study::load(&p).unwrap();
+    let e = optimize_study(&s, RunOptions::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            flexdyn::Error::OptimizeStudy(OptimizeStudyError::NoSection { .. })
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().ends_with(
+        "s.toml: the study has no [optimize] section (README, \"Optimization studies\")"
+    ));
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -6,12 +6,13 @@
 //! ([`loop_margins`]) and a gain schedule (the same problem re-solved with
 //! every sweep constraint over `V +- band` at each speed of `schedule`).
 
+use super::error::{OptimizeStudyError, Step};
 use super::fields::{field, quantity};
 use super::spec::{Built, Quantity};
 use crate::analysis::{loop_margins, Margin};
 use crate::evaluate::{evaluate, Design, Output, Request, SpeedRange};
 use crate::optimize::{
-    minimize_sqp, DesignProblem, EffortProblem, OutputConstraint, SqpOptions, SqpSettings,
+    minimize, DesignProblem, EffortProblem, Method, Options, OutputConstraint, SqpOptions,
 };
 use crate::study::flutter::{flutter_doc, FlutterDoc, SpeedUnit};
 use crate::vehicle::file::Section;
@@ -228,12 +229,12 @@ fn flutter_speed(
 ) -> Result<Option<f64>, Error> {
     let out: Output = "flutter.speed"
         .parse()
-        .map_err(|e| Error::usage(format!("flutter.speed: {e}")))?;
+        .map_err(OptimizeStudyError::analysis(Step::FlutterOutput))?;
     let req = Request::new(built.model, vec![out])
         .with_range(&range.text, v)
-        .map_err(|e| Error::usage(format!("flutter range: {e}")))?;
+        .map_err(OptimizeStudyError::analysis(Step::FlutterRange))?;
     let r = evaluate(&Design::new(v.clone()), &req)
-        .map_err(|e| Error::usage(format!("flutter speed: {e}")))?;
+        .map_err(OptimizeStudyError::analysis(Step::FlutterSpeed))?;
     // an error of the value itself means: no crossing in the range
     Ok(r.value(0).ok())
 }
@@ -284,23 +285,21 @@ fn rebanded(
         .collect();
     DesignProblem::new(p.design().clone(), model, p.objective().clone(), cons)
         .and_then(|q| q.with_linear(p.linear_constraints().to_vec()))
-        .map_err(|e| Error::usage(format!("gain schedule over {range}: {e}")))
+        .map_err(OptimizeStudyError::analysis(Step::ScheduleBand {
+            range: range.to_string(),
+        }))
 }
 
-/// SQP options of the section (tolerance, iterations), no checkpoint.
+/// The options of the gain-schedule solves: the section's (tolerance,
+/// iterations, Hessian) by SQP, no checkpoint.
+pub fn schedule_options(built: &Built) -> Options {
+    built.options().with_method(Method::Sqp)
+}
+
+/// [`schedule_options`] as the older [`SqpOptions`].
 pub fn sqp_options(built: &Built) -> SqpOptions {
-    let mut settings = SqpSettings {
-        hessian: built.hessian,
-        ..SqpSettings::default()
-    };
-    if let Some(t) = built.tolerance {
-        settings.tolerance = t;
-    }
-    SqpOptions {
-        settings,
-        max_iterations: built.max_iterations,
-        checkpoint: None,
-    }
+    SqpOptions::new(schedule_options(built).sqp_settings())
+        .with_max_iterations(built.max_iterations)
 }
 
 /// The report of a solved section: `start` the file's design, `end` the optimum.
@@ -317,7 +316,7 @@ pub fn feedback_doc(
         let mut at = end.clone();
         at.flight.speed = s;
         let m = loop_margins(&at, built.model, plan.loop_index, &plan.omegas)
-            .map_err(|e| Error::usage(format!("loop margins at {s}: {e}")))?;
+            .map_err(OptimizeStudyError::analysis(Step::LoopMargins { speed: s }))?;
         margins.push(MarginRow {
             speed: s,
             open_loop_unstable: m.open_loop_unstable,
@@ -334,19 +333,22 @@ pub fn feedback_doc(
         let range = format!("{}kt..{}kt", k(s - plan.band), k(s + plan.band));
         let q = rebanded(p, built.model, &range)?;
         let z0 = q.z0();
-        let opts = sqp_options(built);
+        let opts = schedule_options(built);
         let sol = if built.effort {
             let e = EffortProblem::new(q.clone())
-                .map_err(|e| Error::usage(format!("gain schedule: {e}")))?;
-            minimize_sqp(&e, &z0, &opts, vec![])
+                .map_err(OptimizeStudyError::analysis(Step::Schedule))?;
+            minimize(&e, &z0, &opts)
         } else {
-            minimize_sqp(&q, &z0, &opts, vec![])
+            minimize(&q, &z0, &opts)
         }
-        .map_err(|e| Error::usage(format!("gain schedule at {s} {unit}: {e}")))?;
+        .map_err(OptimizeStudyError::optimizer(Step::ScheduleSolve {
+            speed: s,
+            unit,
+        }))?;
         let x = q.to_physical(&sol.x);
         let mut d = q.design().clone();
         d.set_values(&x)
-            .map_err(|e| Error::usage(format!("gain schedule: {e}")))?;
+            .map_err(OptimizeStudyError::analysis(Step::Schedule))?;
         schedule.push(ScheduleRow {
             speed: s,
             range,

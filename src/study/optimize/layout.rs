@@ -5,6 +5,7 @@
 //! the optimum with flaps and mode node lines (`planform_start.svg`,
 //! `planform_final.svg`), drawn by [`crate::report::flap_layout`].
 
+use super::error::OptimizeStudyError;
 use crate::model::ModelKind;
 use crate::report::flap_layout::{
     flap_residues, layout_planform, residue_bars, residue_modes, RESIDUE_OUTPUT,
@@ -52,7 +53,11 @@ pub fn moving_flaps(names: &[String]) -> Vec<usize> {
 }
 
 fn chart_err(name: &str, e: impl std::fmt::Display) -> Error {
-    Error::usage(format!("flap layout chart `{name}`: {e}"))
+    OptimizeStudyError::Chart {
+        chart: name.to_string(),
+        message: e.to_string(),
+    }
+    .into()
 }
 
 /// The layout document of `start` -> `end` for the flaps `ks`.
@@ -63,7 +68,7 @@ pub fn layout_doc(
     end: &Vehicle<f64>,
 ) -> Result<LayoutDoc, Error> {
     let (Some(g0), Some(g1)) = (&start.geometry, &end.geometry) else {
-        return Err(Error::usage("flap layout: the aircraft has no [geometry]"));
+        return Err(OptimizeStudyError::NoGeometry.into());
     };
     let modes = residue_modes(start);
     let mut flaps = Vec::new();

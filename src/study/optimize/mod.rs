@@ -1,8 +1,10 @@
 //! The `[optimize]` study section: [`spec`] parses and checks it, [`run()`]
-//! solves it (SQP, L-BFGS or Gauss-Newton over the evaluation path) and
+//! solves it (SQP, L-BFGS or Gauss-Newton over the evaluation path, through
+//! [`crate::optimize::minimize`]) and
 //! documents the result, [`files`] writes its history, charts and the
 //! final aircraft file.
 
+mod error;
 pub mod feedback;
 mod feedback_report;
 mod fields;
@@ -12,6 +14,7 @@ mod report;
 pub mod run;
 pub mod spec;
 
+pub use error::{OptimizeStudyError, Step};
 pub use run::{run, OptimizeDoc, OptimizeJson, RunOptions};
 pub use spec::{Built, Method, OptimizeSpec};
 
@@ -30,11 +33,11 @@ pub fn optimize_study(
     options: RunOptions,
 ) -> Result<(StudyResults, String), Error> {
     let file = crate::fmt::printable(&s.path.display().to_string(), 200);
-    let spec = s.study.optimize.as_ref().ok_or_else(|| {
-        Error::usage(format!(
-            "{file}: the study has no [optimize] section (README, \"Optimization studies\")"
-        ))
-    })?;
+    let spec = s
+        .study
+        .optimize
+        .as_ref()
+        .ok_or_else(|| OptimizeStudyError::NoSection { file: file.clone() })?;
     let v = &s.vehicle;
     let (doc, text) =
         run(spec, &file, v, options).map_err(|e| e.context(format!("{file} [optimize]")))?;
