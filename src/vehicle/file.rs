@@ -13,7 +13,7 @@ use super::feedback::FileFeedback;
 use super::file_geometry::{FileFlap, FileGeometry, FilePanels, FileSection, FileShape};
 use super::geometry::DerivativeSource;
 pub(crate) use super::parse::{
-    check_keys, deserialize_tree, fields_of, nearest, parse_tree, read_text, Section,
+    check_keys, deserialize_tree, fields_of, nearest, parse_tree, read_named, read_text, Section,
 };
 use super::units::{RateConvention, Units};
 use super::{Air, Control, Flight, MassProps, MassSpec, Mode, Reference, Rigid, Vehicle};
@@ -30,11 +30,15 @@ use build::build;
 pub enum InputError {
     #[error("{file}: cannot read the file: {message}")]
     Io { file: String, message: String },
+    /// `message` is the parser's (TOML's quotes the offending source
+    /// line); `reason` is its reason and position (line, column) only,
+    /// without source text ([`InputError::without_source`]).
     #[error("{file}: not valid {format}: {message}")]
     Syntax {
         file: String,
         format: &'static str,
         message: String,
+        reason: String,
     },
     #[error("{file}: unknown key `{path}`{hint}")]
     UnknownKey {
@@ -48,6 +52,28 @@ pub enum InputError {
         path: String,
         message: String,
     },
+}
+
+impl InputError {
+    /// The error without quoted source text, for an answer to another
+    /// process (the server's `load`): a syntax error gives the parser's
+    /// reason and the line and column, not the offending line itself.
+    pub fn without_source(self) -> InputError {
+        match self {
+            InputError::Syntax {
+                file,
+                format,
+                reason,
+                ..
+            } => InputError::Syntax {
+                file,
+                format,
+                message: reason.clone(),
+                reason,
+            },
+            other => other,
+        }
+    }
 }
 
 /// File formats of aircraft and study files.

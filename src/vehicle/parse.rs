@@ -173,6 +173,21 @@ pub(crate) fn check_keys(
     Ok(())
 }
 
+/// A parser's error: its full message (with the source line, for TOML)
+/// and its reason with the position only.
+struct ParseFailure {
+    message: String,
+    reason: String,
+}
+
+/// Line and column (1-based, in characters) of byte offset `at` of `text`.
+fn position(text: &str, at: usize) -> (usize, usize) {
+    let before = text.get(..at).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
 /// Parse TOML or JSON text into a JSON value tree (TOML NaN/inf become
 /// strings `"nan"`/`"inf"` so that the finiteness check can name them).
 pub(crate) fn parse_tree(
@@ -180,43 +195,50 @@ pub(crate) fn parse_tree(
     text: &str,
     format: Option<FileFormat>,
 ) -> Result<(serde_json::Value, FileFormat), InputError> {
-    let try_toml = |text: &str| -> Result<serde_json::Value, String> {
-        let table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let try_toml = |text: &str| -> Result<serde_json::Value, ParseFailure> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| {
+            let reason = crate::fmt::printable(e.message().trim(), 200);
+            ParseFailure {
+                message: e.to_string(),
+                reason: match e.span() {
+                    Some(span) => {
+                        let (line, col) = position(text, span.start);
+                        format!("{reason} (at line {line}, column {col})")
+                    }
+                    None => reason,
+                },
+            }
+        })?;
         Ok(toml_to_json(toml::Value::Table(table)))
     };
-    let try_json = |text: &str| -> Result<serde_json::Value, String> {
+    // serde_json's messages quote no source text: "expected value at line
+    // 1 column 1"
+    let try_json = |text: &str| -> Result<serde_json::Value, ParseFailure> {
         serde_json::from_str::<Strict>(text)
             .map(|s| s.0)
-            .map_err(|e| e.to_string())
+            .map_err(|e| ParseFailure {
+                message: e.to_string(),
+                reason: e.to_string(),
+            })
+    };
+    let syntax = |format: &'static str, f: ParseFailure| InputError::Syntax {
+        file: file.into(),
+        format,
+        message: f.message,
+        reason: f.reason,
     };
     match format {
-        Some(FileFormat::Toml) => {
-            try_toml(text)
-                .map(|v| (v, FileFormat::Toml))
-                .map_err(|message| InputError::Syntax {
-                    file: file.into(),
-                    format: "TOML",
-                    message,
-                })
-        }
-        Some(FileFormat::Json) => {
-            try_json(text)
-                .map(|v| (v, FileFormat::Json))
-                .map_err(|message| InputError::Syntax {
-                    file: file.into(),
-                    format: "JSON",
-                    message,
-                })
-        }
+        Some(FileFormat::Toml) => try_toml(text)
+            .map(|v| (v, FileFormat::Toml))
+            .map_err(|f| syntax("TOML", f)),
+        Some(FileFormat::Json) => try_json(text)
+            .map(|v| (v, FileFormat::Json))
+            .map_err(|f| syntax("JSON", f)),
         None => match try_json(text) {
             Ok(v) => Ok((v, FileFormat::Json)),
             Err(_) => try_toml(text)
                 .map(|v| (v, FileFormat::Toml))
-                .map_err(|message| InputError::Syntax {
-                    file: file.into(),
-                    format: "TOML or JSON",
-                    message,
-                }),
+                .map_err(|f| syntax("TOML or JSON", f)),
         },
     }
 }
@@ -410,9 +432,18 @@ pub(crate) fn deserialize_tree<D: serde::de::DeserializeOwned>(
 /// ([`super::input::read_bounded`], [`super::input::FILE_LIMIT`]); the
 /// error names it.
 pub(crate) fn read_text(path: &Path) -> Result<String, InputError> {
+    read_named(
+        path,
+        &crate::fmt::printable(&path.display().to_string(), 200),
+    )
+}
+
+/// [`read_text`], the error naming the file `name` (the server names a
+/// file as its client wrote it, not by its canonical path).
+pub(crate) fn read_named(path: &Path, name: &str) -> Result<String, InputError> {
     super::input::read_bounded(path, super::input::FILE_LIMIT, "aircraft and study files").map_err(
         |e| InputError::Io {
-            file: crate::fmt::printable(&path.display().to_string(), 200),
+            file: name.to_string(),
             message: match e {
                 // the Io message says "cannot read the file" itself
                 super::input::ReadError::Io(m) => m,
@@ -420,4 +451,32 @@ pub(crate) fn read_text(path: &Path) -> Result<String, InputError> {
             },
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn syntax_errors_have_a_reason_without_the_source_line() {
+        let text = "name = \"x\"\nroot:$6$SECRET:19000:0:99999:7:::\n";
+        let e = parse_tree("f", text, None).unwrap_err();
+        // the full message quotes the line (the CLI shows it) ...
+        assert!(e.to_string().contains("SECRET"), "{e}");
+        // ... the reason does not, and gives the position
+        let quiet = e.without_source().to_string();
+        assert!(!quiet.contains("SECRET"), "{quiet}");
+        assert!(
+            quiet.starts_with("f: not valid TOML or JSON: ") && quiet.contains("line 2, column"),
+            "{quiet}"
+        );
+        let e = parse_tree("f.json", "{\"a\": SECRET}", Some(FileFormat::Json)).unwrap_err();
+        let quiet = e.without_source().to_string();
+        assert!(
+            !quiet.contains("SECRET") && quiet.contains("line 1 column"),
+            "{quiet}"
+        );
+        assert_eq!(position("ab\ncdé\nf", 7), (2, 4));
+        assert_eq!(position("abc", 0), (1, 1));
+    }
 }
