@@ -122,6 +122,21 @@ impl Request {
         self.derivatives = Derivatives::Hessian;
         self
     }
+    /// The number of grid speeds of the flutter sweep this request runs on
+    /// `v` (one sweep for all its crossing outputs), or `None` when it runs
+    /// none (no crossing output, no range) or the sweep refuses the range
+    /// itself (the evaluation reports that).
+    pub fn sweep_speeds(&self, v: &Vehicle<f64>) -> Option<usize> {
+        let range = self.range.as_ref()?;
+        if !self
+            .outputs
+            .iter()
+            .any(|o| matches!(o, Output::Crossing { .. }))
+        {
+            return None;
+        }
+        plan::sweep_options(v, range, self.step).grid_len().ok()
+    }
 }
 
 /// One output's value and derivatives.

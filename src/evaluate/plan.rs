@@ -84,6 +84,21 @@ pub(crate) fn default_step(v: &Vehicle<f64>) -> f64 {
     0.5 * v.units.speed_per_kt()
 }
 
+/// The sweep of the crossing outputs over `range`: `step` (default
+/// [`default_step`]), at most half the range.
+pub(crate) fn sweep_options(
+    v: &Vehicle<f64>,
+    range: &SpeedRange,
+    step: Option<f64>,
+) -> SweepOptions {
+    let step = step.unwrap_or_else(|| default_step(v));
+    SweepOptions::new(
+        range.from,
+        range.to,
+        step.min((range.to - range.from) / 2.0),
+    )
+}
+
 impl Base {
     pub fn new(
         v: &Vehicle<f64>,
@@ -99,9 +114,12 @@ impl Base {
             .any(|o| matches!(o, Output::Crossing { .. }))
             .then(|| {
                 let r = range.ok_or_else(|| missing_range("flutter/divergence outputs"))?;
-                let step = step.unwrap_or_else(|| default_step(v));
-                let opts = SweepOptions::new(r.from, r.to, step.min((r.to - r.from) / 2.0));
-                Ok(flutter(v, kind, &opts, &mut |_, _| {})?)
+                Ok(flutter(
+                    v,
+                    kind,
+                    &sweep_options(v, r, step),
+                    &mut |_, _| {},
+                )?)
             });
         Ok(Base {
             kind,

@@ -134,8 +134,9 @@ impl SweepOptions {
         let (a, b, h) = (self.from, self.to, self.step);
         Ok((0..n).map(|k| (a + h * k as f64).min(b)).collect())
     }
-    /// The number of grid speeds (checking the range).
-    fn grid_len(&self) -> Result<usize, FlutterError> {
+    /// The number of grid speeds `from, from + step, ..., to` (checking
+    /// the range; at most 10^7 + 1).
+    pub fn grid_len(&self) -> Result<usize, FlutterError> {
         let (a, b, h) = (self.from, self.to, self.step);
         if !(a.is_finite() && b.is_finite() && h.is_finite()) || a <= 0.0 || b <= a || h <= 0.0 {
             return Err(FlutterError::Range(format!(
