@@ -2,10 +2,12 @@
 
 use super::call::{Call, CallSpec, Outcome, SetLayer};
 use super::error::{join, ServeError};
+use super::limits;
 use super::protocol::{
     BatchBody, BatchEntry, BatchReq, Body, EvaluateReq, Evaluated, LoadReq, OutputsReq, ParamEntry,
     Response, SessionReq, Values,
 };
+use super::root::{Root, RootError};
 use super::session::{Session, Sessions};
 use crate::evaluate::{output_names, Derivatives};
 use crate::model::ModelKind;
@@ -72,15 +74,42 @@ fn fields<T: DeserializeOwned>(rest: Value) -> Result<T, ServeError> {
     })
 }
 
-/// The server state: open sessions.
-#[derive(Debug, Default)]
+/// The server state: open sessions and the root directory that `load`
+/// paths are resolved against ([`Root`]).
+#[derive(Debug)]
 pub struct Server {
     sessions: Sessions,
+    /// The root, or why the working directory could not be one (then every
+    /// `load` by path is answered with that error).
+    root: Result<Root, RootError>,
+}
+
+impl Default for Server {
+    fn default() -> Self {
+        Server::new()
+    }
 }
 
 impl Server {
+    /// A server whose root is the working directory.
     pub fn new() -> Self {
-        Server::default()
+        Server {
+            sessions: Sessions::default(),
+            root: Root::new("."),
+        }
+    }
+
+    /// A server whose root is `dir` (an existing folder; canonicalized).
+    pub fn with_root(dir: impl AsRef<std::path::Path>) -> Result<Self, RootError> {
+        Ok(Server {
+            sessions: Sessions::default(),
+            root: Ok(Root::new(dir)?),
+        })
+    }
+
+    /// The root directory, or why there is none.
+    pub fn root(&self) -> Result<&Root, &RootError> {
+        self.root.as_ref()
     }
 
     /// Open sessions.
@@ -155,12 +184,24 @@ impl Server {
         }
     }
 
+    /// Load `requested` (a path) inside the root; errors name the path
+    /// as requested and quote no file contents.
+    fn load_path(&self, requested: &str) -> Result<Vehicle<f64>, ServeError> {
+        let resolve_error =
+            |e: &RootError| ServeError::new(e.kind(), e.to_string(), Some("aircraft".into()));
+        let root = self.root.as_ref().map_err(resolve_error)?;
+        let real = root.resolve(requested).map_err(|e| resolve_error(&e))?;
+        let shown = crate::fmt::printable(requested, 200);
+        let text = vehicle::file::read_named(&real, &shown)
+            .map_err(|e| ServeError::input(&e, "aircraft", false))?;
+        let format = vehicle::file::format_of(std::path::Path::new(requested));
+        vehicle::parse(&shown, &text, format)
+            .map_err(|e| ServeError::input(&e.without_source(), "aircraft", false))
+    }
+
     fn load(&mut self, req: LoadReq) -> Result<Body, ServeError> {
         let (vehicle, source) = match (req.aircraft, req.aircraft_doc) {
-            (Some(path), None) => (
-                vehicle::load(&path).map_err(|e| ServeError::input(&e, "aircraft", false))?,
-                path,
-            ),
+            (Some(path), None) => (self.load_path(&path)?, path),
             (None, Some(doc)) => {
                 let (text, format) = match doc {
                     Value::String(s) => (s, None),
@@ -175,6 +216,7 @@ impl Server {
                         ))
                     }
                 };
+                limits::doc(text.len())?;
                 (
                     vehicle::parse("aircraft_doc", &text, format)
                         .map_err(|e| ServeError::input(&e, "aircraft_doc", true))?,
@@ -208,7 +250,8 @@ impl Server {
 
     fn evaluate(&self, req: EvaluateReq) -> Result<Body, ServeError> {
         let v = &self.sessions.get(&req.session)?.vehicle;
-        let call = Call::new(
+        limits::set(req.set.0.len())?;
+        let call = limits::call(
             v,
             &CallSpec {
                 outputs: &req.outputs,
@@ -238,7 +281,8 @@ impl Server {
 
     fn evaluate_batch(&self, req: BatchReq) -> Result<Body, ServeError> {
         let v = &self.sessions.get(&req.session)?.vehicle;
-        let call = Call::new(
+        limits::batch(req.set.0.len(), req.designs.iter().map(|d| d.0.len()))?;
+        let call = limits::call(
             v,
             &CallSpec {
                 outputs: &req.outputs,

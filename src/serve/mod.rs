@@ -17,7 +17,8 @@
 //! # Ok::<(), serde_json::Error>(())
 //! ```
 //!
-//! Ops: `load` (`aircraft` path or inline `aircraft_doc`), `evaluate`,
+//! Ops: `load` (`aircraft` path inside the server's [`Root`], or inline
+//! `aircraft_doc`), `evaluate`,
 //! `evaluate_batch` (rayon, answers in design order), `params`, `outputs`,
 //! `close`. Every failure is answered `{"id", "ok": false, "error":
 //! {"kind", "message", "field"}}` ([`ServeError`]) and the server goes on:
@@ -31,16 +32,27 @@
 //! parameter names and values, its evaluation) is answered in that design's
 //! entry of `results`; whatever is common (session, outputs, wrt, model,
 //! range, the common `set`) fails the request.
+//!
+//! Bounds ([`limits`]): a request line of at most [`limits::LINE_LIMIT`]
+//! bytes (a longer one is answered with a `bad_request` error and skipped
+//! up to its newline, never held in memory), inline documents of at most
+//! [`limits::DOC_LIMIT`], and per request at most
+//! [`limits::MAX_SPEEDS`] sweep speeds, [`limits::MAX_OUTPUTS`] outputs,
+//! [`limits::MAX_DESIGNS`] designs. A `load` path outside the root is an
+//! `outside_root` error, and the file is not opened.
 
 pub mod call;
 pub mod dispatch;
 pub mod error;
+pub mod limits;
 pub mod protocol;
+pub mod root;
 pub mod session;
 
 pub use call::{Call, CallSpec, Outcome, SetLayer};
 pub use dispatch::Server;
 pub use error::ServeError;
+pub use root::{Root, RootError};
 
 use protocol::{Body, Response};
 use serde_json::Value;
@@ -106,30 +118,162 @@ impl Server {
     }
 }
 
-/// Serve requests from `input` until it ends, one response line per input
-/// line, flushed after each. Lines that are not UTF-8 are answered with a
-/// `parse` error. The error returned is an I/O error of `input` or
-/// `output`, never a request's.
-pub fn serve(mut input: impl BufRead, mut output: impl Write) -> io::Result<()> {
-    let mut server = Server::new();
-    let mut buf = Vec::new();
+/// One line of input, read with a bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Line {
+    /// The end of the input: nothing was read.
+    End,
+    /// A line (in the buffer, without its newline).
+    Complete,
+    /// A line longer than the limit, of this many bytes (without the
+    /// newline): read to its newline and discarded; the buffer is empty.
+    TooLong(u64),
+}
+
+/// Read one line of `input` into `buf` (cleared first) without its `\n`,
+/// keeping at most `limit` bytes: the rest of a longer line is read and
+/// discarded up to its newline, so memory stays bounded whatever the input.
+pub fn read_line(input: &mut impl BufRead, buf: &mut Vec<u8>, limit: usize) -> io::Result<Line> {
+    buf.clear();
+    let mut total: u64 = 0;
+    let mut any = false;
     loop {
-        buf.clear();
-        if input.read_until(b'\n', &mut buf)? == 0 {
-            return Ok(());
-        }
-        while matches!(buf.last(), Some(b'\n' | b'\r')) {
-            buf.pop();
-        }
-        let line = match std::str::from_utf8(&buf) {
-            Ok(text) => server.handle_line(text),
-            Err(e) => encode(&error_response(
-                Value::Null,
-                ServeError::new("parse", format!("the line is not UTF-8 text: {e}"), None),
-            )),
+        let chunk = match input.fill_buf() {
+            Ok(c) => c,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
         };
-        output.write_all(line.as_bytes())?;
-        output.write_all(b"\n")?;
-        output.flush()?;
+        if chunk.is_empty() {
+            break;
+        }
+        any = true;
+        let (piece, done) = match chunk.iter().position(|&b| b == b'\n') {
+            Some(i) => (&chunk[..i], Some(i + 1)),
+            None => (chunk, None),
+        };
+        total += piece.len() as u64;
+        if total <= limit as u64 {
+            buf.extend_from_slice(piece);
+        } else if buf.capacity() > 0 {
+            // over the limit: drop what was kept (and its memory)
+            *buf = Vec::new();
+        }
+        let used = done.unwrap_or(chunk.len());
+        input.consume(used);
+        if done.is_some() {
+            break;
+        }
+    }
+    Ok(if !any {
+        Line::End
+    } else if total > limit as u64 {
+        Line::TooLong(total)
+    } else {
+        Line::Complete
+    })
+}
+
+/// Serve requests from `input` until it ends with a server whose root is
+/// the working directory ([`Server::new`]; [`Server::run`] for another).
+pub fn serve(input: impl BufRead, output: impl Write) -> io::Result<()> {
+    Server::new().run(input, output)
+}
+
+impl Server {
+    /// Serve requests from `input` until it ends, one response line per
+    /// input line, flushed after each. Lines that are not UTF-8 are
+    /// answered with a `parse` error, lines longer than
+    /// [`limits::LINE_LIMIT`] with a `bad_request` error (and skipped to
+    /// their newline). The error returned is an I/O error of `input` or
+    /// `output`, never a request's.
+    pub fn run(&mut self, mut input: impl BufRead, mut output: impl Write) -> io::Result<()> {
+        let mut buf = Vec::new();
+        loop {
+            let line = match read_line(&mut input, &mut buf, limits::LINE_LIMIT)? {
+                Line::End => return Ok(()),
+                Line::TooLong(n) => encode(&error_response(
+                    Value::Null,
+                    ServeError::new(
+                        "bad_request",
+                        format!(
+                            "the request line is {n} bytes, longer than the {} MiB limit: \
+                             it was skipped (send a smaller request)",
+                            limits::LINE_LIMIT >> 20
+                        ),
+                        None,
+                    ),
+                )),
+                Line::Complete => {
+                    while matches!(buf.last(), Some(b'\r')) {
+                        buf.pop();
+                    }
+                    match std::str::from_utf8(&buf) {
+                        Ok(text) => self.handle_line(text),
+                        Err(e) => encode(&error_response(
+                            Value::Null,
+                            ServeError::new(
+                                "parse",
+                                format!("the line is not UTF-8 text: {e}"),
+                                None,
+                            ),
+                        )),
+                    }
+                }
+            };
+            output.write_all(line.as_bytes())?;
+            output.write_all(b"\n")?;
+            output.flush()?;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_are_read_with_a_bound() {
+        // a tiny BufReader capacity: lines span several chunks
+        let text = b"short\r\nexactly8\nmuch longer than eight\n\nlast";
+        let mut input = io::BufReader::with_capacity(3, &text[..]);
+        let mut buf = Vec::new();
+        let mut got = Vec::new();
+        loop {
+            match read_line(&mut input, &mut buf, 8).unwrap() {
+                Line::End => break,
+                Line::Complete => got.push(String::from_utf8(buf.clone()).unwrap()),
+                Line::TooLong(n) => {
+                    assert!(buf.is_empty() && buf.capacity() == 0);
+                    got.push(format!("<{n}>"));
+                }
+            }
+        }
+        assert_eq!(got, ["short\r", "exactly8", "<22>", "", "last"]);
+    }
+
+    #[test]
+    fn an_overlong_line_is_answered_and_the_next_one_too() {
+        let mut input = format!(
+            "{{\"id\": 1, \"op\": \"{}\"}}\n",
+            "x".repeat(limits::LINE_LIMIT)
+        )
+        .into_bytes();
+        input.extend_from_slice(b"{\"id\": 2, \"op\": \"params\", \"session\": \"s9\"}\n");
+        let mut out = Vec::new();
+        serve(&input[..], &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert!(
+            lines[0].starts_with(r#"{"id":null,"ok":false,"error":{"kind":"bad_request""#),
+            "{}",
+            lines[0]
+        );
+        assert!(lines[0].contains("16 MiB limit"), "{}", lines[0]);
+        assert!(
+            lines[1].starts_with(r#"{"id":2,"ok":false,"error":{"kind":"unknown_session""#),
+            "{}",
+            lines[1]
+        );
     }
 }
