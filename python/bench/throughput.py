@@ -70,7 +70,10 @@ def main() -> None:
         reqs.append(json.dumps({"id": s, "op": "evaluate_batch", "session": "s1", "designs": designs, "outputs": study.outputs,
                                 "model": study.model, "range": study.range, "partial": True}))
     t = time.perf_counter()
-    out = subprocess.run([a.bin, "serve"], input="\n".join(reqs) + "\n", capture_output=True, text=True, check=True).stdout
+    # the server reads files only inside its root: the aircraft file's folder
+    root = os.path.dirname(os.path.abspath(study.aircraft_file))
+    serve = [a.bin, "serve", "--root", root]
+    out = subprocess.run(serve, input="\n".join(reqs) + "\n", capture_output=True, text=True, check=True).stdout
     rows.append((f"`flexdyn serve`, `evaluate_batch` requests of {study.batch} (rayon, {os.cpu_count()} threads)", time.perf_counter() - t))
     served = np.array([[np.nan if v is None else v for v in r["values"]] for line in out.splitlines()[1:] for r in json.loads(line)["results"]])
     assert np.array_equal(served, batch.values, equal_nan=True)

@@ -16,6 +16,10 @@ Outputs = Union[str, Sequence[str]]
 Set = Mapping[str, float]
 """Parameter values by registry name."""
 
+def read_text(path: Union[str, PathLike[str]]) -> str:
+    """An input file's text, read as flexdyn reads its own (regular files
+    only, at most 64 MiB, UTF-8); raises FlexdynError(kind="input")."""
+
 class Aircraft:
     """A loaded aircraft (immutable; ``set`` applies per call). Picklable."""
 
@@ -32,6 +36,9 @@ class Aircraft:
         """``"us"`` (ft, slug, lbf, s) or ``"si"``."""
     @property
     def file(self) -> str: ...
+    @property
+    def text(self) -> str:
+        """The document (TOML or JSON text) it was loaded from."""
     def params(self) -> list[str]:
         """Registry names of every differentiable parameter, in order."""
     def values(self, names: Optional[Sequence[str]] = None) -> npt.NDArray[np.float64]:

@@ -46,6 +46,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import Aircraft, FlexdynError
+from ._flexdyn import read_text
 
 DEFAULT_OUTPUTS = ["flutter.speed", "short_period.zeta"]
 
@@ -89,11 +90,11 @@ def _number(path: str, key: str, table: Dict[str, Any], name: str) -> Optional[f
 def load_study(path: str) -> Study:
     """Read and check a study file; errors are ``FlexdynError(kind="input")``
     naming the field."""
+    # flexdyn's bounded reader: regular files only (a named pipe would
+    # block), at most 64 MiB; FlexdynError(kind="input") naming the path
+    source = read_text(path)
     try:
-        with open(path, "rb") as f:
-            doc = tomllib.load(f)
-    except OSError as e:
-        raise FlexdynError(f"{path}: cannot read the file: {e}", "input", None) from e
+        doc = tomllib.loads(source)
     except tomllib.TOMLDecodeError as e:
         raise FlexdynError(f"{path}: not valid TOML: {e}", "input", None) from e
     known = {"aircraft", "samples", "seed", "model", "range", "outputs", "batch", "uncertain", "name", "description"}
@@ -104,8 +105,7 @@ def load_study(path: str) -> Study:
         raise _err(path, "aircraft", "expected the aircraft file (a path relative to the study)")
     aircraft_file = os.path.join(os.path.dirname(os.path.abspath(path)), doc["aircraft"])
     aircraft = Aircraft.load(aircraft_file)
-    with open(aircraft_file, encoding="utf-8") as f:
-        text = f.read()
+    text = aircraft.text  # the document as loaded (read once, bounded)
 
     def integer(key: str, default: int, low: int) -> int:
         x = doc.get(key, default)

@@ -2,13 +2,16 @@
 //! built by maturin from `python/`): `Aircraft` with `load`, `params`,
 //! `evaluate` and `evaluate_batch` over the same checked call as the
 //! server ([`crate::serve::Call`]), numpy arrays out, errors raised as
-//! `flexdyn.FlexdynError` with the server's `kind`, `message` and `field`.
+//! `flexdyn.FlexdynError` with the server's `kind`, `message` and `field`,
+//! within the server's work bounds ([`crate::serve::limits`]). Files are
+//! read by the one bounded reader; there is no root here (the caller's
+//! own process reads the caller's own files).
 
 mod args;
 
 use crate::evaluate::output_names;
 use crate::model::ModelKind;
-use crate::serve::{Call, CallSpec, Outcome, ServeError, SetLayer};
+use crate::serve::{limits, Call, CallSpec, Outcome, ServeError, SetLayer};
 use crate::vehicle::{self, Vehicle};
 use args::{designs_arg, outputs_arg, set_arg};
 use numpy::ndarray::{Array2, Array3};
@@ -59,7 +62,7 @@ type DesignResult = Result<Outcome, ServeError>;
 
 impl Aircraft {
     fn call(&self, py: Python<'_>, spec: &CallSpec) -> PyResult<Call> {
-        Call::new(&self.vehicle, spec).map_err(|e| py_err(py, &e))
+        limits::call(&self.vehicle, spec).map_err(|e| py_err(py, &e))
     }
 }
 
@@ -69,21 +72,7 @@ impl Aircraft {
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         let file = path.display().to_string();
-        let text = crate::vehicle::input::read_bounded(
-            &path,
-            crate::vehicle::input::FILE_LIMIT,
-            "aircraft and study files",
-        )
-        .map_err(|e| {
-            py_err(
-                py,
-                &ServeError::new(
-                    "input",
-                    format!("{file}: cannot read the file: {e}"),
-                    Some("path".into()),
-                ),
-            )
-        })?;
+        let text = bounded_text(py, &path, Some("path"))?;
         let vehicle = vehicle::parse(&file, &text, vehicle::file::format_of(&path))
             .map_err(|e| py_err(py, &ServeError::input(&e, "path", false)))?;
         Ok(Aircraft {
@@ -123,6 +112,12 @@ impl Aircraft {
     #[getter]
     fn file(&self) -> String {
         self.file.clone()
+    }
+
+    /// The document (TOML or JSON text) it was loaded from.
+    #[getter]
+    fn text(&self) -> String {
+        self.text.clone()
     }
 
     /// The registry: every differentiable parameter's dotted name, in order.
@@ -226,6 +221,7 @@ impl Aircraft {
             .map(|s| set_arg(py, s, "set"))
             .transpose()?
             .unwrap_or_default();
+        limits::set(set.len()).map_err(|e| py_err(py, &e))?;
         let vehicle = &self.vehicle;
         let outcome = py.detach(|| {
             let layers = [SetLayer {
@@ -333,6 +329,7 @@ impl Aircraft {
         )
         .map_err(|e| py_err(py, &e))?;
         let designs = designs_arg(py, designs, names.as_deref())?;
+        limits::batch(common.len(), designs.iter().map(Vec::len)).map_err(|e| py_err(py, &e))?;
         let vehicle = &self.vehicle;
         let run = || -> Vec<DesignResult> {
             designs
@@ -448,10 +445,41 @@ impl Aircraft {
     }
 }
 
+/// The text of an input file through the one bounded reader
+/// ([`crate::vehicle::input::read_bounded`]: regular files only, at most
+/// [`crate::vehicle::input::FILE_LIMIT`]); an `input` error naming it.
+fn bounded_text(py: Python<'_>, path: &std::path::Path, field: Option<&str>) -> PyResult<String> {
+    crate::vehicle::input::read_bounded(
+        path,
+        crate::vehicle::input::FILE_LIMIT,
+        "aircraft and study files",
+    )
+    .map_err(|e| {
+        let file = path.display();
+        let message = match e {
+            // the Io message says "cannot read the file" itself
+            crate::vehicle::input::ReadError::Io(m) => format!("{file}: cannot read the file: {m}"),
+            other => format!("{file}: cannot read the file: {other}"),
+        };
+        py_err(
+            py,
+            &ServeError::new("input", message, field.map(String::from)),
+        )
+    })
+}
+
+/// The text of an input file (a study file of `flexdyn.uq`), read as
+/// flexdyn reads its own: regular files only, at most 64 MiB, UTF-8.
+#[pyfunction]
+fn read_text(py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
+    bounded_text(py, &path, None)
+}
+
 /// The native module.
 #[pymodule]
 fn _flexdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Aircraft>()?;
+    m.add_function(wrap_pyfunction!(read_text, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
