@@ -162,3 +162,24 @@ def test_pickle_round_trip(aircraft):
     np.testing.assert_array_equal(again.evaluate(OUTS, range=RANGE)[0], aircraft.evaluate(OUTS, range=RANGE)[0])
     err = pickle.loads(pickle.dumps(FlexdynError("m", "unknown_name", "wrt[0]")))
     assert (str(err), err.kind, err.field) == ("m", "unknown_name", "wrt[0]")
+
+
+def test_files_are_read_with_a_bound_and_work_is_bounded(aircraft, maewing2, tmp_path):
+    """Special files are refused unopened (a named pipe would block), with
+    the reason; the text is the file's; the server's work bounds hold in
+    process too."""
+    import os
+
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    for path, what in [(fifo, "a named pipe"), (tmp_path, "a directory")]:
+        with pytest.raises(FlexdynError) as e:
+            flexdyn.Aircraft.load(path)
+        assert (e.value.kind, e.value.field) == ("input", "path") and what in e.value.message, e.value
+    assert aircraft.text == open(maewing2).read()
+    with pytest.raises(FlexdynError) as e:
+        aircraft.evaluate(["flutter.speed"], range="1kt..90000kt")
+    assert (e.value.kind, e.value.field) == ("invalid_argument", "range") and "100000" in e.value.message
+    with pytest.raises(FlexdynError) as e:
+        aircraft.evaluate_batch([{}] * 100001, ["short_period.zeta"])
+    assert (e.value.kind, e.value.field) == ("invalid_argument", "designs")

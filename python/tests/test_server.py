@@ -8,15 +8,23 @@ import subprocess
 import numpy as np
 
 import flexdyn
+from conftest import ROOT
 
 OUTS = ["short_period.zeta", "flutter.speed"]
 WRT = ["modes[0].frequency_hz", "mass.iyy"]
 
 
-def session(server_bin, requests):
+def session(server_bin, requests, root=ROOT):
+    """Answers to `requests` from `flexdyn serve --root ROOT` (the tests run
+    in a temporary folder; the aircraft files are in the repository)."""
     lines = [r if isinstance(r, str) else json.dumps(r) for r in requests]
     p = subprocess.run(
-        [server_bin, "serve"], input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=300, check=True
+        [server_bin, "serve", "--root", str(root)],
+        input="\n".join(lines) + "\n",
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
     )
     answers = [json.loads(a) for a in p.stdout.splitlines()]
     assert len(answers) == len(lines), p.stdout
@@ -71,3 +79,30 @@ def test_scripted_session(server_bin, maewing2):
     assert r[0]["values"] == a[2]["values"]
     assert r[1]["error"]["field"] == "designs[1].bogus"
     assert r[2]["values"][1] > r[0]["values"][1]  # stiffer first mode, later flutter
+
+
+def test_root_and_limits(server_bin, maewing2, tmp_path):
+    """Paths outside the root are refused unopened and unquoted; an
+    oversized line and an oversized batch are answered and the server goes
+    on."""
+    secret = tmp_path / "secret.toml"
+    secret.write_text("root:SECRET-7f3a:19000:0:99999:7:::\n")
+    big = "x" * (16 * 2**20 + 1)
+    a = session(
+        server_bin,
+        [
+            {"id": 1, "op": "load", "aircraft": str(secret)},
+            {"id": 2, "op": "load", "aircraft": "../" * 8 + "etc/passwd"},
+            big,
+            {"id": 3, "op": "load", "aircraft": maewing2},
+            {"id": 4, "op": "evaluate_batch", "session": "s1", "outputs": ["short_period.zeta"], "designs": [{}] * 100001},
+            {"id": 5, "op": "evaluate", "session": "s1", "outputs": ["flutter.speed"], "range": "1kt..90000kt"},
+        ],
+    )
+    assert [x["id"] for x in a] == [1, 2, None, 3, 4, 5]
+    assert a[0]["error"]["kind"] == a[1]["error"]["kind"] == "outside_root"
+    assert "SECRET" not in json.dumps(a)
+    assert a[2]["error"]["kind"] == "bad_request" and "16 MiB" in a[2]["error"]["message"]
+    assert a[3]["ok"]
+    assert (a[4]["error"]["kind"], a[4]["error"]["field"]) == ("invalid_argument", "designs")
+    assert (a[5]["error"]["kind"], a[5]["error"]["field"]) == ("invalid_argument", "range")

@@ -109,3 +109,11 @@ def test_study_errors_name_the_field(tmp_path, maewing2, edit, field):
     with pytest.raises(FlexdynError) as e:
         uq.load_study(str(p))
     assert (e.value.kind, e.value.field) == ("input", field), e.value
+
+
+def test_study_file_is_read_with_a_bound(tmp_path):
+    """The study file goes through flexdyn's reader: a folder (or a named
+    pipe, which would block) is an input error naming it."""
+    with pytest.raises(FlexdynError) as e:
+        uq.load_study(str(tmp_path))
+    assert e.value.kind == "input" and str(tmp_path) in e.value.message and "a directory" in e.value.message
