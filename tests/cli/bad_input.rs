@@ -17,12 +17,24 @@ fn tmp(name: &str, text: &str) -> PathBuf {
 
 /// Run `flexdyn analyze FILE [args]`; returns (exit code, stderr).
 fn analyze(path: &PathBuf, args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexdyn"))
-        .arg("analyze")
-        .arg(path)
-        .args(args)
-        .output()
-        .expect("binary runs");
+    let mut c = Command::new(env!("CARGO_BIN_EXE_flexdyn"));
+    c.arg("analyze").arg(path).args(args);
+    run(c)
+}
+
+/// [`analyze`] under the memory limit of the server tests
+/// ([`crate::serve::limited`]): for the files that a regression would read
+/// without bound.
+#[cfg(unix)]
+fn analyze_limited(path: &std::path::Path) -> (i32, String) {
+    run(crate::serve::limited(&[
+        "analyze".as_ref(),
+        path.as_os_str(),
+    ]))
+}
+
+fn run(mut c: Command) -> (i32, String) {
+    let out = c.output().expect("binary runs");
     let stderr = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     (out.status.code().unwrap_or(-1), stderr)
@@ -257,14 +269,14 @@ fn special_and_oversized_files_are_refused_naming_the_path() {
     let _ = std::fs::remove_file(&fifo);
     let made = Command::new("mkfifo").arg(&fifo).status();
     if made.is_ok_and(|s| s.success()) {
-        let (code, err) = analyze(&fifo, &[]);
+        let (code, err) = analyze_limited(&fifo);
         assert_eq!(code, 1, "{err}");
         assert!(
             err.contains("pipe.toml") && err.contains("a named pipe"),
             "{err}"
         );
     }
-    let (code, err) = analyze(&PathBuf::from("/dev/zero"), &[]);
+    let (code, err) = analyze_limited(std::path::Path::new("/dev/zero"));
     assert_eq!(code, 1, "{err}");
     assert!(
         err.contains("/dev/zero") && err.contains("a device"),
@@ -277,7 +289,7 @@ fn special_and_oversized_files_are_refused_naming_the_path() {
     let big = dir.join("big.toml");
     let f = std::fs::File::create(&big).unwrap();
     f.set_len(flexdyn::vehicle::input::FILE_LIMIT + 1).unwrap();
-    let (code, err) = analyze(&big, &[]);
+    let (code, err) = analyze_limited(&big);
     assert_eq!(code, 1, "{err}");
     assert!(
         err.contains("big.toml") && err.contains("64 MiB limit"),

@@ -7,11 +7,18 @@
 //!   `null` where a number belongs (`NaN`/`inf` would serialize as `null`);
 //! - nothing is written outside the output folder: each CLI case runs in
 //!   a fresh sandbox whose only writable target is `work/`, and the sandbox
-//!   (and `/nonexistent`) is checked afterwards.
+//!   (and `/nonexistent`) is checked afterwards;
+//! - the server (`fuzz_server_requests_in_a_sandbox`) answers every line,
+//!   in order, with a known kind: `load` paths made of random prefixes
+//!   (`../`, absolute, through symbolic links) and names (a named pipe, a
+//!   folder, a file with a secret) get the answer their place in the root
+//!   implies, the secret is never answered, and overlong lines, oversized
+//!   documents and requests over the work bounds are refused.
 //!
 //! Size: `FLEXDYN_FUZZ_CASES` cases per property (default 300: about 40 s
 //! in release mode on the project's 2-core machine, all three properties);
-//! `FLEXDYN_FUZZ_ONLY=aircraft` runs only the cheap load + analyze property
+//! `FLEXDYN_FUZZ_ONLY=aircraft` (or `cli`, `study`, `serve`) runs only that
+//! property; `aircraft` is the cheap load + analyze one
 //! (the long campaign of the report: `FLEXDYN_FUZZ_CASES=1000000`).
 
 use flexdyn::cli::{run_captured, Cli};
@@ -489,4 +496,247 @@ fn fuzz_study_files_in_a_sandbox() {
         })
         .unwrap();
     eprintln!("study property: {} inputs, {} ran to Ok", n.get(), ok.get());
+}
+
+/// What a fuzzed server line must get.
+#[derive(Debug, Clone, PartialEq)]
+enum Expect {
+    Ok,
+    /// An error of this kind (and field, when given).
+    Error(&'static str, Option<&'static str>),
+    /// Anything of a known kind.
+    Any,
+}
+
+/// Where a `load` prefix leads, from the sandbox root `<base>/root`.
+#[derive(Debug, Clone, Copy)]
+enum Prefix {
+    /// The root itself (`""`, `./`, `sub/../`, the root's absolute path).
+    Root,
+    /// `<base>` (`up/`, a link to it; its absolute path).
+    Base,
+    /// `../` from the root (= `<base>`, lexically).
+    Parent,
+    /// Far outside (`../../`, `/`).
+    Far,
+}
+
+/// Names below a prefix, with what loading them from the root gives.
+const SERVER_NAMES: &[&str] = &[
+    "a.toml",
+    "pipe.toml",
+    "dir.toml",
+    "inside.toml",
+    "link.toml",
+    "absent.toml",
+    "etc/passwd",
+    "dev/zero",
+    "root/a.toml",
+    "secret.toml",
+];
+
+fn expect_load(prefix: Prefix, name: &str) -> Expect {
+    let outside = Expect::Error("outside_root", Some("aircraft"));
+    match (prefix, name) {
+        (Prefix::Root, "a.toml") => Expect::Ok,
+        (Prefix::Root, "link.toml") => outside,
+        (Prefix::Root, _) => Expect::Error("input", Some("aircraft")),
+        (Prefix::Base | Prefix::Parent, "root/a.toml") => Expect::Ok,
+        _ => outside,
+    }
+}
+
+fn server_line(base: &Path) -> impl Strategy<Value = (String, Expect)> {
+    use serde_json::json;
+    let root = base.join("root").display().to_string();
+    let prefixes: Vec<(String, Prefix)> = vec![
+        (String::new(), Prefix::Root),
+        ("./".into(), Prefix::Root),
+        ("sub/../".into(), Prefix::Root),
+        (format!("{root}/"), Prefix::Root),
+        ("up/".into(), Prefix::Base),
+        (format!("{}/", base.display()), Prefix::Base),
+        ("../".into(), Prefix::Parent),
+        ("../../".into(), Prefix::Far),
+        ("/".into(), Prefix::Far),
+    ];
+    let load = (
+        prop::sample::select(prefixes),
+        prop::sample::select(SERVER_NAMES),
+    )
+        .prop_map(|((p, kind), name)| {
+            (
+                json!({"id": 1, "op": "load", "aircraft": format!("{p}{name}")}).to_string(),
+                expect_load(kind, name),
+            )
+        });
+    // (range, step): within the bounds (cheap), over them (refused), or
+    // beyond what the sweep itself accepts (its own error)
+    let sweep = prop::sample::select(vec![
+        ("30kt..150kt", None, Expect::Ok),
+        ("30kt..150kt", Some("2kt"), Expect::Ok),
+        ("1kt..90000kt", None, Expect::Error("invalid_argument", Some("range"))),
+        ("30kt..31kt", Some("0.00001kt"), Expect::Error("invalid_argument", Some("step"))),
+        ("30kt..150kt", Some("1e-9kt"), Expect::Any),
+        ("1kt..1e12kt", None, Expect::Any),
+        ("30kt..150kt", Some("-1kt"), Expect::Error("invalid_argument", Some("step"))),
+    ])
+    .prop_map(|(range, step, expect)| {
+        let mut r = json!({"id": 2, "op": "evaluate", "session": "s1", "outputs": ["flutter.speed", "short_period.zeta"],
+                           "range": range, "partial": true});
+        if let Some(s) = step {
+            r["step"] = json!(s);
+        }
+        (r.to_string(), expect)
+    });
+    let ks = prop_oneof![
+        Just((
+            json!({"id": 3, "op": "evaluate", "session": "s1", "range": "30kt..150kt",
+                   "outputs": ["ks_damping(points=60000)", "ks_damping(points=60000)"]})
+            .to_string(),
+            Expect::Error("invalid_argument", Some("outputs[1]")),
+        )),
+        Just((
+            json!({"id": 3, "op": "evaluate", "session": "s1", "range": "30kt..150kt", "outputs": ["ks_damping"], "partial": true})
+                .to_string(),
+            Expect::Ok,
+        )),
+    ];
+    let batch = prop::sample::select(vec![
+        (0usize, 3usize, Expect::Ok),
+        (2, 0, Expect::Ok),
+        (0, flexdyn::serve::limits::MAX_DESIGNS + 1, Expect::Error("invalid_argument", Some("designs"))),
+        (20, 60_000, Expect::Error("invalid_argument", Some("designs"))),
+    ])
+    .prop_map(|(common, designs, expect)| {
+        let set: serde_json::Map<String, serde_json::Value> = (0..common)
+            .map(|i| (format!("p{i}"), json!(1.0)))
+            .collect();
+        (
+            json!({"id": 4, "op": "evaluate_batch", "session": "s1", "outputs": ["short_period.zeta"],
+                   "designs": vec![json!({}); designs], "set": set})
+            .to_string(),
+            if common > 0 && expect == Expect::Ok { Expect::Error("unknown_name", Some("set.p0")) } else { expect },
+        )
+    });
+    let outputs = prop::sample::select(vec![1usize, 3, flexdyn::serve::limits::MAX_OUTPUTS + 1]).prop_map(|n| {
+        (
+            json!({"id": 5, "op": "evaluate", "session": "s1", "outputs": vec!["short_period.zeta"; n]}).to_string(),
+            if n > flexdyn::serve::limits::MAX_OUTPUTS {
+                Expect::Error("invalid_argument", Some("outputs"))
+            } else {
+                Expect::Ok
+            },
+        )
+    });
+    let doc = prop_oneof![
+        3 => "[ -~]{0,60}".prop_map(|t| (json!({"id": 6, "op": "load", "aircraft_doc": t}).to_string(), Expect::Any)),
+        1 => Just(()).prop_map(|_| (
+            json!({"id": 6, "op": "load", "aircraft_doc": "#".repeat(flexdyn::serve::limits::DOC_LIMIT + 1)}).to_string(),
+            Expect::Error("input", Some("aircraft_doc")),
+        )),
+    ];
+    let overlong = (0usize..3).prop_map(|extra| {
+        (
+            format!(
+                "{{\"id\": 7, \"x\": \"{}\"}}",
+                "y".repeat(flexdyn::serve::limits::LINE_LIMIT + extra)
+            ),
+            Expect::Error("bad_request", None),
+        )
+    });
+    prop_oneof![
+        6 => load,
+        3 => sweep,
+        1 => ks,
+        2 => batch,
+        1 => outputs,
+        2 => doc,
+        1 => overlong,
+        1 => "[ -~]{0,40}".prop_map(|t| (t, Expect::Any)),
+    ]
+}
+
+#[cfg(unix)]
+#[test]
+fn fuzz_server_requests_in_a_sandbox() {
+    use flexdyn::serve::Server;
+    if !enabled("serve") {
+        return;
+    }
+    const SECRET: &str = "SECRET-5be02a";
+    let base = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzz-serve");
+    let _ = std::fs::remove_dir_all(&base);
+    let root = base.join("root");
+    std::fs::create_dir_all(root.join("sub")).unwrap();
+    std::fs::create_dir_all(root.join("dir.toml")).unwrap();
+    std::fs::write(root.join("a.toml"), MAEWING1).unwrap();
+    std::fs::write(root.join("inside.toml"), format!("x = {SECRET}\n")).unwrap();
+    std::fs::write(
+        base.join("secret.toml"),
+        format!("password = \"{SECRET}\"\n"),
+    )
+    .unwrap();
+    std::os::unix::fs::symlink(base.join("secret.toml"), root.join("link.toml")).unwrap();
+    std::os::unix::fs::symlink(&base, root.join("up")).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(root.join("pipe.toml"))
+        .status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    let mut runner = TestRunner::new(Config {
+        cases: (cases() / 100).max(20),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let n = std::cell::Cell::new(0u64);
+    runner
+        .run(&prop::collection::vec(server_line(&base), 1..8), |lines| {
+            n.set(n.get() + 1);
+            let mut server = Server::with_root(&root).unwrap();
+            let mut input =
+                String::from("{\"id\": 0, \"op\": \"load\", \"aircraft\": \"a.toml\"}\n");
+            for (l, _) in &lines {
+                input.push_str(l);
+                input.push('\n');
+            }
+            let mut out = Vec::new();
+            server
+                .run(std::io::Cursor::new(input.as_bytes()), &mut out)
+                .unwrap();
+            let text = String::from_utf8(out).unwrap();
+            prop_assert!(!text.contains(SECRET), "the secret was answered: {}", text);
+            let answers: Vec<serde_json::Value> = text
+                .lines()
+                .map(|a| serde_json::from_str(a).unwrap())
+                .collect();
+            prop_assert_eq!(answers.len(), lines.len() + 1);
+            prop_assert_eq!(&answers[0]["ok"], true);
+            for ((l, expect), a) in lines.iter().zip(&answers[1..]) {
+                let shown = &l[..l.len().min(200)];
+                let kind = a["error"]["kind"].as_str();
+                if let Some(k) = kind {
+                    prop_assert!(crate::serve::KINDS.contains(&k), "{} -> {}", shown, a);
+                }
+                match expect {
+                    Expect::Ok => prop_assert_eq!(&a["ok"], true, "{} -> {}", shown, a),
+                    Expect::Error(k, field) => {
+                        prop_assert_eq!(kind, Some(*k), "{} -> {}", shown, a);
+                        if let Some(f) = field {
+                            prop_assert_eq!(
+                                a["error"]["field"].as_str(),
+                                Some(*f),
+                                "{} -> {}",
+                                shown,
+                                a
+                            );
+                        }
+                    }
+                    Expect::Any => prop_assert!(a["ok"].is_boolean(), "{} -> {}", shown, a),
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    eprintln!("server property: {} request streams", n.get());
+    let _ = std::fs::remove_dir_all(&base);
 }

@@ -1,13 +1,17 @@
 //! The JSON-lines server: a scripted session with bad requests mixed in
 //! (every answer checked against the library or against finite
-//! differences through the server itself), and a fuzzed request stream
+//! differences through the server itself), its root directory and its
+//! bounds (the binary under a memory limit), and a fuzzed request stream
 //! (no panic, one response per line, in order, ids echoed).
 
 use flexdyn::evaluate::{evaluate, Design, Output, Request};
 use flexdyn::model::ModelKind;
-use flexdyn::serve::{serve, Server};
+use flexdyn::serve::{limits, serve, Server};
 use proptest::prelude::*;
 use serde_json::{json, Value};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
 
 const FPS_PER_KT: f64 = 1.687_809_857_101_196;
 
@@ -219,8 +223,14 @@ fn scripted_session_with_bad_requests() {
             "bad_request",
             json!("outputs"),
         ),
+        // outside the root (the working directory): refused unopened
         (
             json!({"id": 22, "op": "load", "aircraft": "/nonexistent/x.toml"}),
+            "outside_root",
+            json!("aircraft"),
+        ),
+        (
+            json!({"id": 22, "op": "load", "aircraft": "no/such/x.toml"}),
             "input",
             json!("aircraft"),
         ),
@@ -480,6 +490,320 @@ fn no_derivative_at_a_repeated_eigenvalue() {
     assert_eq!(r["ok"], true, "{r}");
 }
 
+/// Address-space limit of the binary in the tests that could read without
+/// bound if the bounds regressed: 512 MiB (`ulimit -v`; the server needs
+/// about 150 MB of address space with two malloc arenas and two threads),
+/// so a regression fails the test instead of taking the machine's memory.
+pub(crate) const MEMORY_LIMIT_KB: u64 = 512 * 1024;
+
+/// `flexdyn ARGS` under [`MEMORY_LIMIT_KB`] (two malloc arenas).
+pub(crate) fn limited(args: &[&std::ffi::OsStr]) -> Command {
+    let mut c = Command::new("sh");
+    c.arg("-c")
+        .arg(format!(
+            "ulimit -v {MEMORY_LIMIT_KB} || exit 97; exec \"$0\" \"$@\""
+        ))
+        .arg(env!("CARGO_BIN_EXE_flexdyn"))
+        .args(args)
+        .env("MALLOC_ARENA_MAX", "2");
+    c
+}
+
+/// `flexdyn serve --threads 2 --root ROOT` under the memory limit, fed by
+/// `feed` from a thread; its answers, parsed, checked to be one per line.
+/// A server that has not answered after two minutes (a hang) fails.
+fn serve_limited(root: &Path, feed: impl FnOnce(&mut dyn Write) + Send + 'static) -> Vec<Value> {
+    let mut child = limited(&[
+        "serve".as_ref(),
+        "--threads".as_ref(),
+        "2".as_ref(),
+        "--root".as_ref(),
+        root.as_os_str(),
+    ])
+    .stdin(Stdio::piped())
+    .stdout(Stdio::piped())
+    .stderr(Stdio::piped())
+    .spawn()
+    .expect("sh runs");
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || feed(&mut stdin));
+    let pid = child.id();
+    let watchdog = std::thread::spawn(move || {
+        for _ in 0..1200 {
+            std::thread::sleep(std::time::Duration::from_millis(100));
+            if !Path::new(&format!("/proc/{pid}")).exists() {
+                return false;
+            }
+        }
+        // still running after 2 minutes: a hang
+        let _ = Command::new("kill").arg(pid.to_string()).status();
+        true
+    });
+    let out = child.wait_with_output().unwrap();
+    let hung = watchdog.join().unwrap();
+    writer.join().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!hung, "the server hung; stderr: {stderr}");
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+fn write_lines(w: &mut dyn Write, lines: &[Value]) {
+    for l in lines {
+        // a closed pipe (the server ended early) shows in its answers
+        let _ = writeln!(w, "{l}");
+    }
+}
+
+/// A fresh folder under the target's temporary directory.
+pub(crate) fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The secret of the files outside the roots: it must never be answered.
+pub(crate) const SECRET: &str = "SECRET-9d41c7";
+
+/// Paths outside the root (`..`, absolute, through a symbolic link) are
+/// refused without being opened and without quoting them; absolute paths
+/// inside it load; a file inside it that is not an aircraft is answered
+/// with the parser's reason and position, not its text.
+#[cfg(unix)]
+#[test]
+fn load_paths_stay_inside_the_root() {
+    let base = scratch("serve_root");
+    let root = base.join("root");
+    std::fs::create_dir_all(root.join("sub")).unwrap();
+    let shadow = format!("root:$6${SECRET}:19000:0:99999:7:::\n");
+    std::fs::write(base.join("shadow"), &shadow).unwrap();
+    std::fs::write(root.join("sub/shadow"), &shadow).unwrap();
+    std::fs::write(
+        root.join("sub/config.toml"),
+        format!("password = \"{SECRET}\"\n"),
+    )
+    .unwrap();
+    std::fs::copy(path("maewing2.toml"), root.join("a.toml")).unwrap();
+    std::os::unix::fs::symlink(base.join("shadow"), root.join("link.toml")).unwrap();
+    std::os::unix::fs::symlink(&base, root.join("up")).unwrap();
+    std::os::unix::fs::symlink(root.join("a.toml"), root.join("sub/b.toml")).unwrap();
+    let mut s = Server::with_root(&root).unwrap();
+    assert_eq!(
+        s.root().unwrap().dir(),
+        std::fs::canonicalize(&root).unwrap()
+    );
+    let outside = [
+        "../shadow".to_string(),
+        "sub/../../shadow".to_string(),
+        "../".repeat(30) + "etc/passwd",
+        base.join("shadow").display().to_string(),
+        format!("{}/../shadow", root.display()),
+        "/etc/passwd".into(),
+        "/dev/zero".into(),
+        "link.toml".into(),
+        "up/shadow".into(),
+        "up/root/../shadow".into(),
+        // absent files outside: the same answer as present ones
+        "../absent.toml".into(),
+        "up/absent/absent.toml".into(),
+    ];
+    for (i, p) in outside.iter().enumerate() {
+        let r = ask(&mut s, json!({"id": i, "op": "load", "aircraft": p}));
+        assert_eq!(
+            err(&r),
+            ("outside_root".into(), json!("aircraft")),
+            "{p}: {r}"
+        );
+        let m = r["error"]["message"].as_str().unwrap();
+        assert!(m.contains("--root") && !m.contains(SECRET), "{m}");
+        // the server goes on
+        assert_eq!(
+            err(&ask(
+                &mut s,
+                json!({"id": 0, "op": "params", "session": "s0"})
+            ))
+            .0,
+            "unknown_session"
+        );
+    }
+    // inside: relative, absolute, through a link that stays inside
+    for p in [
+        "a.toml".to_string(),
+        "./sub/../a.toml".into(),
+        root.join("a.toml").display().to_string(),
+        "sub/b.toml".into(),
+        format!("{}/up/root/a.toml", root.display()),
+    ] {
+        let r = ask(&mut s, json!({"id": 1, "op": "load", "aircraft": p}));
+        assert_eq!(r["ok"], true, "{p}: {r}");
+    }
+    // inside but not an aircraft: no source line, no value in the answer
+    let r = ask(
+        &mut s,
+        json!({"id": 2, "op": "load", "aircraft": "sub/shadow"}),
+    );
+    let m = r["error"]["message"].as_str().unwrap().to_string();
+    assert_eq!(err(&r).0, "input", "{r}");
+    assert!(
+        m.starts_with("sub/shadow: not valid TOML or JSON: ") && m.contains("line 1, column"),
+        "{m}"
+    );
+    let r = ask(
+        &mut s,
+        json!({"id": 3, "op": "load", "aircraft": "sub/config.toml"}),
+    );
+    assert_eq!(err(&r).0, "input", "{r}");
+    let answers = format!("{r}");
+    assert!(
+        !answers.contains(SECRET) && !m.contains(SECRET),
+        "{answers} {m}"
+    );
+    // the CLI, for the user's own file, still shows the offending line
+    let out = Command::new(env!("CARGO_BIN_EXE_flexdyn"))
+        .arg("analyze")
+        .arg(root.join("sub/shadow"))
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains(SECRET));
+    // a root that is not a folder
+    assert!(Server::with_root(root.join("a.toml")).is_err());
+    assert!(Server::with_root(base.join("absent")).is_err());
+}
+
+/// Special and oversized files inside the root are refused by the bounded
+/// reader (the binary, under a memory limit, with a watchdog for hangs):
+/// a named pipe, a folder, a 100 MiB file, `/dev/zero` with the root `/dev`;
+/// each answered and the next request answered too.
+#[cfg(unix)]
+#[test]
+fn special_files_inside_the_root_are_refused_and_the_server_goes_on() {
+    let root = scratch("serve_special");
+    let fifo = root.join("pipe.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    std::fs::create_dir_all(root.join("dir.toml")).unwrap();
+    let big = std::fs::File::create(root.join("big.toml")).unwrap();
+    big.set_len(100 << 20).unwrap();
+    std::fs::copy(path("maewing2.toml"), root.join("a.toml")).unwrap();
+    let load = |id: u32, p: &str| json!({"id": id, "op": "load", "aircraft": p});
+    let lines = vec![
+        load(1, "pipe.toml"),
+        load(2, "dir.toml"),
+        load(3, "big.toml"),
+        load(4, "a.toml"),
+    ];
+    let a = serve_limited(&root, move |w| write_lines(w, &lines));
+    assert_eq!(a.len(), 4, "{a:?}");
+    for (r, what) in a
+        .iter()
+        .zip(["a named pipe", "a directory", "64 MiB limit"])
+    {
+        assert_eq!(err(r), ("input".into(), json!("aircraft")), "{r}");
+        assert!(
+            r["error"]["message"].as_str().unwrap().contains(what),
+            "{r}"
+        );
+    }
+    assert_eq!(a[3]["ok"], true, "{}", a[3]);
+    // the devices' folder as the root: `zero` is inside it, and refused
+    let lines = vec![load(1, "zero"), load(2, "../etc/passwd"), load(3, "null")];
+    let a = serve_limited(Path::new("/dev"), move |w| write_lines(w, &lines));
+    assert_eq!(a.len(), 3, "{a:?}");
+    assert!(
+        a[0]["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("a device"),
+        "{}",
+        a[0]
+    );
+    assert_eq!(err(&a[1]).0, "outside_root");
+    assert!(
+        a[2]["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("a device"),
+        "{}",
+        a[2]
+    );
+}
+
+/// Requests over the bounds: an overlong line (600 MiB, larger than the
+/// memory limit: it must not be buffered), an oversized inline document, a
+/// batch of too many designs, a sweep of too many speeds, too many
+/// outputs, too many set values; each answered with its error and the
+/// server answering the next request.
+#[cfg(unix)]
+#[test]
+fn requests_over_the_bounds_are_refused_and_the_server_goes_on() {
+    let studies = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("studies");
+    let ev = |id: u32| json!({"id": id, "op": "evaluate", "session": "s1", "outputs": ["short_period.zeta"]});
+    let mut lines = vec![
+        json!({"id": 1, "op": "load", "aircraft": "maewing2.toml"}),
+        json!({"id": 2, "op": "load", "aircraft_doc": "x".repeat(limits::DOC_LIMIT + 1)}),
+        json!({"id": 3, "op": "evaluate_batch", "session": "s1", "outputs": ["short_period.zeta"],
+               "designs": vec![json!({}); limits::MAX_DESIGNS + 1]}),
+        json!({"id": 4, "op": "evaluate", "session": "s1", "outputs": ["flutter.speed"], "range": "1kt..90000kt"}),
+        json!({"id": 5, "op": "evaluate", "session": "s1", "outputs": ["flutter.speed"], "range": "30kt..150kt", "step": "0.0001kt"}),
+        json!({"id": 6, "op": "evaluate", "session": "s1", "outputs": vec!["short_period.zeta"; limits::MAX_OUTPUTS + 1]}),
+        json!({"id": 7, "op": "evaluate_batch", "session": "s1", "outputs": ["short_period.zeta"],
+               "set": (0..20).map(|i| (format!("p{i}"), json!(0.9))).collect::<serde_json::Map<_, _>>(),
+               "designs": vec![json!({}); 60_000]}),
+    ];
+    lines.push(ev(8));
+    let expected = [
+        (2, "input", json!("aircraft_doc"), "8 MiB"),
+        (3, "invalid_argument", json!("designs"), "at most 100000"),
+        (4, "invalid_argument", json!("range"), "at most 100000"),
+        (5, "invalid_argument", json!("step"), "at most 100000"),
+        (6, "invalid_argument", json!("outputs"), "at most 10000"),
+        (
+            7,
+            "invalid_argument",
+            json!("designs"),
+            "1200000 parameter values",
+        ),
+    ];
+    const HEAD: &[u8] = b"{\"id\": 0, \"op\": \"load\", \"aircraft_doc\": \"";
+    let a = serve_limited(&studies, move |w| {
+        // 600 MiB in one line, then the requests
+        let chunk = vec![b'x'; 1 << 20];
+        let _ = w.write_all(HEAD);
+        for _ in 0..600 {
+            if w.write_all(&chunk).is_err() {
+                return;
+            }
+        }
+        let _ = w.write_all(b"\"}\n");
+        write_lines(w, &lines);
+    });
+    assert_eq!(a.len(), 9, "{a:?}");
+    assert_eq!(a[0]["id"], Value::Null);
+    assert_eq!(err(&a[0]), ("bad_request".into(), Value::Null), "{}", a[0]);
+    let m = a[0]["error"]["message"].as_str().unwrap();
+    let n = HEAD.len() + (600 << 20) + 2;
+    assert!(
+        m.contains(&format!("{n} bytes")) && m.contains("16 MiB limit"),
+        "{m}"
+    );
+    assert_eq!(a[1]["ok"], true, "{}", a[1]);
+    for (k, (id, kind, field, limit)) in expected.iter().enumerate() {
+        let r = &a[k + 2];
+        assert_eq!(r["id"], json!(id));
+        assert_eq!(err(r), (kind.to_string(), field.clone()), "{r}");
+        assert!(
+            r["error"]["message"].as_str().unwrap().contains(limit),
+            "{r}"
+        );
+    }
+    assert_eq!(a[8]["ok"], true, "{}", a[8]);
+}
+
 /// Request-like lines: valid requests, mutated ones, random JSON, bytes.
 fn line() -> impl Strategy<Value = String> {
     let name = prop_oneof![
@@ -534,16 +858,28 @@ fn line() -> impl Strategy<Value = String> {
         any::<bool>(),
         prop::option::of(json_any.clone()),
         prop_oneof![Just("s1"), Just("s2"), Just("")],
+        // load paths: inside the root (the working directory), outside it,
+        // special files
+        prop_oneof![
+            4 => Just("studies/maewing2.toml"),
+            1 => Just("./studies/../studies/maewing1.toml"),
+            1 => Just("../../../../etc/passwd"),
+            1 => Just("/etc/passwd"),
+            1 => Just("/dev/zero"),
+            1 => Just("studies"),
+            1 => Just("README.md"),
+            1 => Just(""),
+        ],
     )
         .prop_map(
-            |(op, id, outputs, wrt, set, model, hessian, extra, session)| {
+            |(op, id, outputs, wrt, set, model, hessian, extra, session, load)| {
                 let mut r = json!({"op": op, "session": session, "outputs": outputs, "wrt": wrt,
                                "set": set, "hessian": hessian});
                 if op == "evaluate_batch" {
                     r["designs"] = json!([set, {}]);
                 }
                 if op == "load" {
-                    r = json!({"op": "load", "aircraft": "studies/maewing2.toml"});
+                    r = json!({"op": "load", "aircraft": load});
                 }
                 if op == "close" || op == "params" {
                     r = json!({"op": op, "session": session});
@@ -571,12 +907,13 @@ fn line() -> impl Strategy<Value = String> {
 
 /// Every error kind a request may get; `internal` (a caught panic) is
 /// not among them.
-const KINDS: [&str; 14] = [
+pub(crate) const KINDS: [&str; 15] = [
     "parse",
     "bad_request",
     "unknown_op",
     "unknown_session",
     "input",
+    "outside_root",
     "unknown_name",
     "bad_output",
     "invalid_argument",
@@ -609,6 +946,15 @@ proptest! {
                 .and_then(|v| v.get("id").cloned())
                 .unwrap_or(Value::Null);
             prop_assert_eq!(&r["id"], &expected_id, "{} -> {}", l, a);
+            // a well-formed load outside the working directory is refused
+            if let Ok(Value::Object(req)) = serde_json::from_str::<Value>(l) {
+                let plain = req.keys().all(|k| ["id", "op", "aircraft"].contains(&k.as_str()));
+                if let (true, Some(p)) = (plain, req.get("aircraft").and_then(Value::as_str)) {
+                    if p.starts_with('/') || p.starts_with("../") {
+                        prop_assert_eq!(r["error"]["kind"].as_str(), Some("outside_root"), "{} -> {}", l, a);
+                    }
+                }
+            }
             match r["ok"].as_bool() {
                 Some(true) => {}
                 Some(false) => {
