@@ -2,11 +2,12 @@
 //! a path that leads outside it is refused before anything is opened.
 //!
 //! A relative path is taken relative to the root, an absolute path must lie
-//! inside it. The check is made twice: on the path as written, with `.`
-//! and `..` resolved lexically (so `../../etc/passwd` is refused without
-//! touching the file system), then on the canonical path (every symbolic
-//! link followed), so that a link inside the root pointing outside it is
-//! refused too. When the path does not exist, the deepest existing folder
+//! inside it (written below the root as it was given or below its
+//! canonical path). The check is made twice: on the path as written, with
+//! `.` and `..` resolved lexically (so `../../etc/passwd` is refused
+//! without touching the file system), then on the canonical path (every
+//! symbolic link followed), so that a link inside the root pointing outside
+//! it is refused too. When the path does not exist, the deepest existing folder
 //! on it is checked instead, so that the "not found" answer cannot tell a
 //! client whether a file outside the root exists.
 
@@ -15,7 +16,10 @@ use std::path::{Component, Path, PathBuf};
 /// The canonical root directory of a server.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Root {
+    /// Canonical.
     dir: PathBuf,
+    /// As given, made absolute (lexically).
+    named: PathBuf,
 }
 
 /// Why a root cannot be used, or a path is refused.
@@ -83,7 +87,8 @@ impl Root {
         if !dir.is_dir() {
             return Err(bad("not a folder".into()));
         }
-        Ok(Root { dir })
+        let named = lexical(&std::path::absolute(given).map_err(|e| bad(e.to_string()))?);
+        Ok(Root { dir, named })
     }
 
     /// The canonical root directory.
@@ -99,7 +104,8 @@ impl Root {
             root: shown(&self.dir),
         };
         let joined = self.dir.join(requested);
-        if !lexical(&joined).starts_with(&self.dir) {
+        let written = lexical(&joined);
+        if !(written.starts_with(&self.dir) || written.starts_with(&self.named)) {
             return Err(outside());
         }
         match std::fs::canonicalize(&joined) {
@@ -131,6 +137,10 @@ impl Root {
 mod tests {
     use super::*;
 
+    fn abs_of(dir: &Path, rel: &str) -> String {
+        dir.join(rel).display().to_string()
+    }
+
     #[test]
     fn lexical_resolution_of_dots() {
         assert_eq!(lexical(Path::new("/a/b/../c/./d")), Path::new("/a/c/d"));
@@ -151,10 +161,24 @@ mod tests {
         std::os::unix::fs::symlink(base.join("secret.toml"), root_dir.join("link.toml")).unwrap();
         std::os::unix::fs::symlink(&base, root_dir.join("out")).unwrap();
         let root = Root::new(&root_dir).unwrap();
+        // the root named through a link: absolute paths may use either name
+        let _ = std::fs::remove_file(base.join("alias"));
+        std::os::unix::fs::symlink(&root_dir, base.join("alias")).unwrap();
+        let alias = Root::new(base.join("alias")).unwrap();
+        assert_eq!(alias.dir(), root.dir());
+        let via = base.join("alias/sub/a.toml").display().to_string();
+        assert!(alias.resolve(&via).is_ok());
+        assert!(alias.resolve(&abs_of(&root_dir, "sub/a.toml")).is_ok());
+        assert_eq!(
+            alias
+                .resolve(&base.join("alias/../secret.toml").display().to_string())
+                .map_err(|e| e.kind()),
+            Err("outside_root")
+        );
         let inside = root.resolve("sub/a.toml").unwrap();
         assert!(inside.starts_with(root.dir()) && inside.ends_with("sub/a.toml"));
         // absolute inside, and a `..` that stays inside
-        let abs = root_dir.join("sub/a.toml").display().to_string();
+        let abs = abs_of(&root_dir, "sub/a.toml");
         assert_eq!(root.resolve(&abs).unwrap(), inside);
         assert_eq!(root.resolve("sub/../sub/a.toml").unwrap(), inside);
         for bad in [
