@@ -12,7 +12,8 @@ use serde::Serialize;
 /// `non_finite`, `model`, `linalg`, `flutter`) or a protocol word:
 /// `parse` (the line is not JSON), `bad_request` (a missing field, a field
 /// of the wrong type, an unknown field), `unknown_op`, `unknown_session`,
-/// `input` (an aircraft file or document that does not load), `internal`
+/// `input` (an aircraft file or document that does not load),
+/// `outside_root` (a `load` path outside the server's root), `internal`
 /// (a bug: the server caught a panic; please report it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ServeError {

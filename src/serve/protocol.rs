@@ -35,9 +35,10 @@ impl<'de> Deserialize<'de> for SetMap {
     }
 }
 
-/// `load`: an aircraft file path (relative to the server's working
-/// directory) or an inline document (a JSON object in the aircraft
-/// schema, or TOML/JSON text as a string).
+/// `load`: an aircraft file path (inside the server's root directory,
+/// relative to it or absolute: [`super::Root`]) or an inline document (a
+/// JSON object in the aircraft schema, or TOML/JSON text as a string, at
+/// most [`super::limits::DOC_LIMIT`]).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadReq {
