@@ -200,6 +200,7 @@ impl Server {
     }
 
     fn load(&mut self, req: LoadReq) -> Result<Body, ServeError> {
+        limits::sessions(self.sessions.len())?;
         let (vehicle, source) = match (req.aircraft, req.aircraft_doc) {
             (Some(path), None) => (self.load_path(&path)?, path),
             (None, Some(doc)) => {

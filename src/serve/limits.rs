@@ -38,6 +38,10 @@ pub const MAX_DESIGNS: usize = 100_000;
 /// design's own values (500 designs of 100 values each are 50000).
 pub const MAX_SET_VALUES: usize = 1_000_000;
 
+/// Most sessions one server keeps open: 1000 (a client needs one per
+/// aircraft it studies; `close` frees one).
+pub const MAX_SESSIONS: usize = 1000;
+
 fn too_many(field: &str, message: String) -> ServeError {
     ServeError::new("invalid_argument", message, Some(field.into()))
 }
@@ -125,6 +129,21 @@ pub fn set(len: usize) -> Result<(), ServeError> {
         return Err(too_many(
             "set",
             format!("{len} parameter values in `set`: at most {MAX_SET_VALUES} per request"),
+        ));
+    }
+    Ok(())
+}
+
+/// Room for one more session besides the `open` ones ([`MAX_SESSIONS`]).
+pub fn sessions(open: usize) -> Result<(), ServeError> {
+    if open >= MAX_SESSIONS {
+        return Err(ServeError::new(
+            "invalid_argument",
+            format!(
+                "{open} sessions are open, the most one server keeps ({MAX_SESSIONS}): close one \
+                 (`{{\"op\": \"close\", \"session\": ...}}`) before loading another"
+            ),
+            Some("op".into()),
         ));
     }
     Ok(())
@@ -218,6 +237,8 @@ mod tests {
         let e = batch(20, std::iter::repeat_n(0, 50_001)).unwrap_err();
         assert!(e.message.contains("1000020 parameter values"), "{e}");
         assert!(set(MAX_SET_VALUES).is_ok() && set(MAX_SET_VALUES + 1).is_err());
+        assert!(sessions(MAX_SESSIONS - 1).is_ok());
+        assert!(sessions(MAX_SESSIONS).unwrap_err().message.contains("1000"));
         assert!(doc(DOC_LIMIT).is_ok());
         let e = doc(DOC_LIMIT + 1).unwrap_err();
         assert_eq!(

@@ -38,8 +38,9 @@
 //! up to its newline, never held in memory), inline documents of at most
 //! [`limits::DOC_LIMIT`], and per request at most
 //! [`limits::MAX_SPEEDS`] sweep speeds, [`limits::MAX_OUTPUTS`] outputs,
-//! [`limits::MAX_DESIGNS`] designs. A `load` path outside the root is an
-//! `outside_root` error, and the file is not opened.
+//! [`limits::MAX_DESIGNS`] designs; at most [`limits::MAX_SESSIONS`]
+//! sessions open. A `load` path outside the root is an `outside_root`
+//! error, and the file is not opened.
 
 pub mod call;
 pub mod dispatch;

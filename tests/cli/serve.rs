@@ -804,6 +804,30 @@ fn requests_over_the_bounds_are_refused_and_the_server_goes_on() {
     assert_eq!(a[8]["ok"], true, "{}", a[8]);
 }
 
+/// At most `MAX_SESSIONS` sessions are open at once; `close` makes room.
+#[test]
+fn open_sessions_are_bounded() {
+    let mut s = Server::new();
+    for _ in 0..limits::MAX_SESSIONS {
+        loaded(&mut s, "maewing1.toml");
+    }
+    let load = json!({"id": 1, "op": "load", "aircraft": path("maewing1.toml")});
+    let r = ask(&mut s, load.clone());
+    assert_eq!(err(&r), ("invalid_argument".into(), json!("op")), "{r}");
+    assert!(
+        r["error"]["message"].as_str().unwrap().contains("1000"),
+        "{r}"
+    );
+    let r = ask(&mut s, json!({"id": 2, "op": "close", "session": "s7"}));
+    assert_eq!(r["ok"], true, "{r}");
+    let r = ask(&mut s, load);
+    assert_eq!(
+        r["session"],
+        json!(format!("s{}", limits::MAX_SESSIONS + 1)),
+        "{r}"
+    );
+}
+
 /// Request-like lines: valid requests, mutated ones, random JSON, bytes.
 fn line() -> impl Strategy<Value = String> {
     let name = prop_oneof![
