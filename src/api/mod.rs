@@ -27,6 +27,7 @@
 
 pub mod call;
 pub mod error;
+pub mod limits;
 
 pub use call::{Call, CallSpec, Outcome, SetLayer};
 pub use error::CallError;

@@ -2,10 +2,14 @@
 //! built by maturin from `python/`): `Aircraft` with `load`, `params`,
 //! `evaluate` and `evaluate_batch` over the same checked call as the
 //! server ([`crate::api::Call`]), numpy arrays out, errors raised as
-//! `flexdyn.FlexdynError` with the server's `kind`, `message` and `field`.
+//! `flexdyn.FlexdynError` with the server's `kind`, `message` and `field`,
+//! within the server's work bounds ([`crate::api::limits`]). Files are
+//! read by the one bounded reader; there is no root here (the caller's
+//! own process reads the caller's own files).
 
 mod args;
 
+use crate::api::limits;
 use crate::api::{Call, CallError, CallSpec, Outcome, SetLayer};
 use crate::evaluate::output_names;
 use crate::model::ModelKind;
@@ -52,7 +56,7 @@ type DesignResult = Result<Outcome, CallError>;
 
 impl Aircraft {
     fn call(&self, py: Python<'_>, spec: &CallSpec) -> PyResult<Call> {
-        Call::new(&self.vehicle, spec).map_err(|e| py_err(py, &e))
+        limits::call(&self.vehicle, spec).map_err(|e| py_err(py, &e))
     }
 }
 
@@ -62,21 +66,7 @@ impl Aircraft {
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         let file = path.display().to_string();
-        let text = crate::vehicle::input::read_bounded(
-            &path,
-            crate::vehicle::input::FILE_LIMIT,
-            "aircraft and study files",
-        )
-        .map_err(|e| {
-            py_err(
-                py,
-                &CallError::new(
-                    "input",
-                    format!("{file}: cannot read the file: {e}"),
-                    Some("path".into()),
-                ),
-            )
-        })?;
+        let text = bounded_text(py, &path, Some("path"))?;
         let vehicle = crate::parse(&file, &text, vehicle::file::format_of(&path))
             .map_err(|e| py_err(py, &CallError::input(&e, "path", false)))?;
         Ok(Aircraft {
@@ -116,6 +106,12 @@ impl Aircraft {
     #[getter]
     fn file(&self) -> String {
         self.file.clone()
+    }
+
+    /// The document (TOML or JSON text) it was loaded from.
+    #[getter]
+    fn text(&self) -> String {
+        self.text.clone()
     }
 
     /// The registry: every differentiable parameter's dotted name, in order.
@@ -219,6 +215,7 @@ impl Aircraft {
             .map(|s| set_arg(py, s, "set"))
             .transpose()?
             .unwrap_or_default();
+        limits::set(set.len()).map_err(|e| py_err(py, &e))?;
         let vehicle = &self.vehicle;
         let outcome = py.detach(|| {
             let layers = [SetLayer {
@@ -326,6 +323,7 @@ impl Aircraft {
         )
         .map_err(|e| py_err(py, &e))?;
         let designs = designs_arg(py, designs, names.as_deref())?;
+        limits::batch(common.len(), designs.iter().map(Vec::len)).map_err(|e| py_err(py, &e))?;
         let vehicle = &self.vehicle;
         let run = || -> Vec<DesignResult> {
             designs
@@ -441,10 +439,41 @@ impl Aircraft {
     }
 }
 
+/// The text of an input file through the one bounded reader
+/// ([`crate::vehicle::input::read_bounded`]: regular files only, at most
+/// [`crate::vehicle::input::FILE_LIMIT`]); an `input` error naming it.
+fn bounded_text(py: Python<'_>, path: &std::path::Path, field: Option<&str>) -> PyResult<String> {
+    crate::vehicle::input::read_bounded(
+        path,
+        crate::vehicle::input::FILE_LIMIT,
+        "aircraft and study files",
+    )
+    .map_err(|e| {
+        let file = path.display();
+        let message = match e {
+            // the Io message says "cannot read the file" itself
+            crate::vehicle::input::ReadError::Io(m) => format!("{file}: cannot read the file: {m}"),
+            other => format!("{file}: cannot read the file: {other}"),
+        };
+        py_err(
+            py,
+            &CallError::new("input", message, field.map(String::from)),
+        )
+    })
+}
+
+/// The text of an input file (a study file of `flexdyn.uq`), read as
+/// flexdyn reads its own: regular files only, at most 64 MiB, UTF-8.
+#[pyfunction]
+fn read_text(py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
+    bounded_text(py, &path, None)
+}
+
 /// The native module.
 #[pymodule]
 fn _flexdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Aircraft>()?;
+    m.add_function(wrap_pyfunction!(read_text, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
