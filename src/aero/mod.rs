@@ -71,6 +71,27 @@ pub struct Options {
     pub lateral: bool,
 }
 
+/// Modeling choices of the mode inputs, for comparisons with other
+/// methods; [`derivatives`] uses the default (the complete quasi-steady
+/// model).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Modeling {
+    /// The twist-rate incidence of the modes' rate inputs: a section
+    /// twisting at `thetadot` about its axis `x_axis` meets the air at
+    /// `thetadot (x - x_axis) / V` (the pitch-rate term of quasi-steady
+    /// thin-airfoil theory, the same term that gives the rigid `CL_q`).
+    /// `false` keeps the plunge velocity of the axis only, as Schmidt's
+    /// strip theory (*Modern Flight Dynamics*, Ch. 7) and hence his Geri
+    /// coefficient set do.
+    pub twist_rate: bool,
+}
+
+impl Default for Modeling {
+    fn default() -> Self {
+        Modeling { twist_rate: true }
+    }
+}
+
 /// Rigid-body derivatives.
 #[derive(Debug, Clone)]
 pub struct RigidDerivatives<T> {
@@ -144,6 +165,15 @@ pub struct AeroDerivatives<T> {
 pub fn derivatives<T: Scalar>(
     veh: &Vehicle<T>,
     opts: Options,
+) -> Result<AeroDerivatives<T>, AeroError> {
+    derivatives_with(veh, opts, Modeling::default())
+}
+
+/// [`derivatives`] under other modeling choices ([`Modeling`]).
+pub fn derivatives_with<T: Scalar>(
+    veh: &Vehicle<T>,
+    opts: Options,
+    modeling: Modeling,
 ) -> Result<AeroDerivatives<T>, AeroError> {
     let g = veh.geometry.as_ref().ok_or(AeroError::NoGeometry)?;
     let shapes: Vec<_> = veh.modes.iter().map(|m| m.shape.as_ref()).collect();
@@ -231,39 +261,61 @@ pub fn derivatives<T: Scalar>(
         .iter()
         .map(|s| ShapeAtStrips::new(s, &lat.strip_y))
         .collect();
+    // the response to a chordwise-linear incidence `x` on every strip (the
+    // strip method's section pitch-rate response, Eq. 2's loading of a
+    // twist rate)
+    let x_inc = match g.method {
+        AeroMethod::Strip => Some(solved.loading(&strips(zeros(), ones(), zeros(), ones()))),
+        AeroMethod::Vlm => None,
+    };
     let mut eta_l = Vec::with_capacity(at.len());
     let mut etadot_l = Vec::with_capacity(at.len());
     for s in &at {
-        match g.method {
-            AeroMethod::Vlm => {
+        // the rate incidence per (etadot / V) at chordwise station x:
+        // `-(plunge - twist (x - x_axis))` = `a + b x` with
+        // `a = -(plunge + twist x_axis)`, `b = twist` (the section's
+        // upward velocity `plunge - twist (x - x_axis)`, twist leading edge
+        // up); without the twist rate, `a = -plunge`, `b = 0`: the axis
+        // plunge velocity alone.
+        let (a_r, b_r, a_l, b_l) = if modeling.twist_rate {
+            let a = |h: &[T], th: &[T], xa: &[T]| -> Vec<T> {
+                (0..ns)
+                    .map(|k| -(h[k].clone() + th[k].clone() * xa[k].clone()))
+                    .collect()
+            };
+            (
+                a(&s.plunge_r, &s.twist_r, &s.axis_r),
+                s.twist_r.clone(),
+                a(&s.plunge_l, &s.twist_l, &s.axis_l),
+                s.twist_l.clone(),
+            )
+        } else {
+            let neg = |h: &[T]| -> Vec<T> { h.iter().map(|x| -x.clone()).collect() };
+            (neg(&s.plunge_r), zeros(), neg(&s.plunge_l), zeros())
+        };
+        match &x_inc {
+            None => {
                 eta_l.push(solved.loading(&strips(
                     s.twist_r.clone(),
                     zeros(),
                     s.twist_l.clone(),
                     zeros(),
                 )));
-                // iota = -(plunge - twist (x_c - x_axis)), per (etadot / V)
-                let a = |h: &[T], th: &[T], xa: &[T]| -> Vec<T> {
-                    (0..ns)
-                        .map(|k| -(h[k].clone() + th[k].clone() * xa[k].clone()))
-                        .collect()
-                };
-                etadot_l.push(solved.loading(&strips(
-                    a(&s.plunge_r, &s.twist_r, &s.axis_r),
-                    s.twist_r.clone(),
-                    a(&s.plunge_l, &s.twist_l, &s.axis_l),
-                    s.twist_l.clone(),
-                )));
+                etadot_l.push(solved.loading(&strips(a_r, b_r, a_l, b_l)));
             }
-            AeroMethod::Strip => {
-                eta_l.push(strip::loading(lat, &alpha, &s.twist_r, &s.twist_l));
-                // the plunge velocity of the reference axis, per (etadot / V)
-                let neg = |h: &[T]| -> Vec<T> { h.iter().map(|x| -x.clone()).collect() };
+            Some(x_inc) => {
+                let z = zeros();
+                eta_l.push(strip::loading(
+                    lat,
+                    (&alpha, x_inc),
+                    (&s.twist_r, &z),
+                    (&s.twist_l, &z),
+                ));
                 etadot_l.push(strip::loading(
                     lat,
-                    &alpha,
-                    &neg(&s.plunge_r),
-                    &neg(&s.plunge_l),
+                    (&alpha, x_inc),
+                    (&a_r, &b_r),
+                    (&a_l, &b_l),
                 ));
             }
         }
