@@ -1,17 +1,40 @@
 //! Real aircraft: Geri's geometry-derived derivatives against Schmidt's own
 //! coefficient set (`studies/geri/geri.json`), coefficient by
-//! coefficient, for both methods; mAEWing2's planform against the paper's
-//! Table B. The agreement is what it is (README "Verification: the aero
-//! layer"): the assertions pin the coefficients that agree within stated
-//! bands, so a regression shows, and the printed table is the README's.
+//! coefficient, for both methods, and the modeling differences that
+//! separate them (docs/aero-fidelity.md); Geri's geometry-derived
+//! body-freedom flutter against Schmidt's tables; mAEWing2's planform
+//! against the paper's Table B. The assertions pin the coefficients that
+//! agree within stated bands and the direction of every named difference, so
+//! a regression shows; the printed table is the docs'.
 
-use flexdyn::aero::{derivatives, Options};
+use flexdyn::aero::virtual_work::{generalized_force, Norm, ShapeAtStrips};
+use flexdyn::aero::{apply, derivatives, derivatives_with, Modeling, Options};
+use flexdyn::analysis::flutter::{flutter, Direction, PointKind, SweepOptions};
+use flexdyn::model::ModelKind;
+use flexdyn::vehicle::DerivativeSource;
+
+const GERI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml");
+
+/// The tip station of `studies/geri.toml` and the planar stand-in for its
+/// winglets (0.1397 m above and below the tip, not modeled by the planar
+/// lattice): the tip extended in the plane by half a winglet height along
+/// the winglet's leading and trailing edges (Geri_Outline.m).
+const TIP: &str = "  { y = 5.01148, x_le = 3.09383, chord = 0.725066 },";
+const WINGLET: &str = "  { y = 5.240645, x_le = 3.28576, chord = 0.533137 },";
+
+/// Geri with `method`, and with the winglet stand-in if `winglet`.
+fn geri_with(method: &str, winglet: bool) -> flexdyn::Vehicle<f64> {
+    let text = std::fs::read_to_string(GERI).unwrap();
+    assert!(text.contains(TIP), "the tip station of studies/geri.toml");
+    let mut text = text.replace("method = \"vlm\"", &format!("method = \"{method}\""));
+    if winglet {
+        text = text.replace(TIP, &format!("{TIP}\n{WINGLET}"));
+    }
+    flexdyn::parse(GERI, &text, None).unwrap()
+}
 
 fn geri(method: &str) -> flexdyn::Vehicle<f64> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml");
-    let text = std::fs::read_to_string(path).unwrap();
-    let text = text.replace("method = \"vlm\"", &format!("method = \"{method}\""));
-    flexdyn::parse(path, &text, None).unwrap()
+    geri_with(method, false)
 }
 
 fn schmidt() -> serde_json::Value {
@@ -24,8 +47,11 @@ fn schmidt() -> serde_json::Value {
 /// C_Z are body-axis values at 2 deg: `CL = -CZ` (the axis rotation changes
 /// them by 0.06 %, below the comparison's resolution).
 fn comparison(method: &str) -> Vec<(String, f64, f64)> {
-    let v = geri(method);
-    let d = derivatives(&v, Options { lateral: true }).unwrap();
+    comparison_of(&geri(method), Modeling::default())
+}
+
+fn comparison_of(v: &flexdyn::Vehicle<f64>, modeling: Modeling) -> Vec<(String, f64, f64)> {
+    let d = derivatives_with(v, Options { lateral: true }, modeling).unwrap();
     let s = &schmidt()["coeffdata"];
     let x = |k: &str| s[k].as_f64().unwrap();
     let xi = |k: &str, i: usize| s[k][i].as_f64().unwrap();
@@ -83,11 +109,21 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b) / b.abs()
 }
 
-/// Prints the coefficient-by-coefficient table (README) and checks the
-/// bands: the rigid lift and the outboard flaps' lift within 10 % (the
-/// planform is partly inferred: the data give only root chord, span
-/// and sweep), the first mode's lift and generalized force within 25 %,
-/// and the signs of the large aeroelastic terms.
+fn get(t: &[(String, f64, f64)], n: &str) -> (f64, f64) {
+    t.iter()
+        .find(|r| r.0 == n)
+        .map(|r| (r.1, r.2))
+        .unwrap_or_else(|| panic!("no coefficient {n}"))
+}
+
+/// Prints the coefficient-by-coefficient table (docs/aero-fidelity.md) and
+/// checks the bands on the shipped model (planar lattice of Schmidt's
+/// outline, twist rate included): the rigid lift, `CM_q` and the wing flaps
+/// within 20 %, the first mode's lift, generalized forces of `alpha` and
+/// `q` and its flap-3 force within 20 %; and both methods agree in sign on
+/// every elastic derivative larger than 0.05 in both but the first mode's
+/// `CL_etadot`, a near-cancellation of a plunge-rate and a twist-rate part
+/// that each agree in sign between the methods (checked).
 #[test]
 fn geri_against_schmidts_coefficients() {
     let vlm = comparison("vlm");
@@ -100,38 +136,256 @@ fn geri_against_schmidts_coefficients() {
             100.0 * rel(*b, *s)
         );
     }
-    let get = |t: &[(String, f64, f64)], n: &str| {
-        t.iter().find(|r| r.0 == n).map(|r| (r.1, r.2)).unwrap()
-    };
     for n in [
         "CL_alpha",
         "CM_q",
+        "CL_delta_1",
         "CL_delta_2",
         "CL_delta_3",
         "CL_delta_4",
+        "CM_delta_2",
         "CM_delta_3",
         "CM_delta_4",
     ] {
         let (a, s) = get(&vlm, n);
-        assert!(rel(a, s).abs() < 0.22, "{n}: {a} vs Schmidt {s}");
+        assert!(rel(a, s).abs() < 0.2, "{n}: {a} vs Schmidt {s}");
     }
     for t in [&vlm, &strip] {
-        for n in ["CL_eta_1", "CQ_1,eta_1"] {
+        for n in [
+            "CL_eta_1",
+            "CQ_alpha_1",
+            "CQ_q_1",
+            "CQ_1,delta_3",
+            "CQ_2,eta_2",
+        ] {
             let (a, s) = get(t, n);
-            assert!(rel(a, s).abs() < 0.4, "{n}: {a} vs Schmidt {s}");
+            assert!(rel(a, s).abs() < 0.2, "{n}: {a} vs Schmidt {s}");
         }
     }
-    // the strip method is Schmidt's: the sign of the first mode's rate terms
-    for n in [
-        "CL_etadot_1",
-        "CM_etadot_1",
-        "Cl_eta_2",
-        "CQ_6,eta_6",
-        "CQ_1,etadot_1",
-    ] {
-        let (a, s) = get(&strip, n);
-        assert!(a * s > 0.0, "strip {n}: {a} vs Schmidt {s}");
+    // sign agreement of the two methods wherever both exceed 0.05
+    let elastic = |n: &str| n.contains("eta") || n.starts_with("CQ");
+    for ((n, a, _), (_, b, _)) in vlm.iter().zip(&strip) {
+        if !elastic(n) || a.abs().min(b.abs()) <= 0.05 || n == "CL_etadot_1" {
+            continue;
+        }
+        assert!(a * b > 0.0, "{n}: vlm {a} strip {b}");
     }
+    // the exception: both parts agree in sign, their sum nearly cancels
+    let n = "CL_etadot_1";
+    let off = Modeling { twist_rate: false };
+    let plunge: Vec<f64> = ["vlm", "strip"]
+        .iter()
+        .map(|m| get(&comparison_of(&geri(m), off), n).0)
+        .collect();
+    let total = [get(&vlm, n).0, get(&strip, n).0];
+    let twist: Vec<f64> = total.iter().zip(&plunge).map(|(t, p)| t - p).collect();
+    println!("{n}: plunge-rate part {plunge:?}, twist-rate part {twist:?}, sum {total:?}");
+    assert!(plunge.iter().all(|&p| p < 0.0) && twist.iter().all(|&t| t > 0.0));
+    for (t, p) in total.iter().zip(&plunge) {
+        assert!(
+            t.abs() < 0.4 * p.abs(),
+            "{n}: {t} against its plunge part {p}"
+        );
+    }
+}
+
+/// The generalized force of `alpha` with the strip lift at the section
+/// quarter chord (the aerodynamic centre of strip theory) instead of the
+/// lattice's section centre of pressure.
+fn cq_alpha_quarter_chord(v: &flexdyn::Vehicle<f64>, mode: usize) -> (f64, f64) {
+    let d = derivatives(v, Options::default()).unwrap();
+    let alpha = &d.loadings.iter().find(|(n, _)| n == "alpha").unwrap().1;
+    let lat = &d.lattice;
+    let mut qc = alpha.clone();
+    for k in 0..lat.ns {
+        let x = lat.strip_xle[k] + 0.25 * lat.strip_chord[k];
+        qc.moment_r[k] = qc.lift_r[k] * x;
+        qc.moment_l[k] = qc.lift_l[k] * x;
+    }
+    let g = v.geometry.as_ref().unwrap();
+    let norm = Norm {
+        area: v.reference.area,
+        chord: v.reference.chord,
+        span: v.reference.span,
+        x_ref: g.x_ref,
+    };
+    let shape = v.modes[mode].shape.as_ref().unwrap();
+    let at = ShapeAtStrips::new(shape, &lat.strip_y);
+    (
+        generalized_force(alpha, &at, &norm),
+        generalized_force(&qc, &at, &norm),
+    )
+}
+
+/// The named modeling differences between the shipped model and Schmidt's,
+/// each switched and shown to move the derivatives it explains toward
+/// Schmidt's values (docs/aero-fidelity.md):
+/// - winglets (Schmidt's lattice has them; the planar lattice stands them
+///   in by the tip extended by half a winglet height): the rigid
+///   `CL_alpha`, `CM_alpha`, `CL_q`, `CM_q`, the first mode's `CQ_alpha`,
+///   `CQ_q`, `CQ_1,eta_1`, `CM_eta_1`, `CQ_1,delta_4` and the third mode's
+///   `CL_eta_3`, `CM_eta_3`;
+/// - the twist-rate term (Schmidt's rate incidence is the axis plunge
+///   velocity alone): `CL_etadot_1`, `CM_etadot_1`, `CQ_1,etadot_1` (with
+///   the winglets), `CM_etadot_3`, `CQ_3,etadot_3`, `CQ_2,etadot_2`;
+/// - strip theory (Schmidt's) against the lattice: `CM_eta_1`,
+///   `CQ_1,eta_2`, `CQ_1,eta_3`, `CL_eta_2`, `CM_eta_2`, `CL_eta_3`,
+///   `CM_eta_3`, `CQ_3,eta_3`;
+/// - lift at the quarter chord against the lattice's centre of pressure:
+///   `CQ_alpha_2`, `CQ_alpha_3`.
+///
+/// All switched together (strip, winglets, no twist rate), every
+/// derivative of the first mode but the body and outboard flaps'
+/// generalized forces and every displacement derivative of modes 2 and 3
+/// with `|Schmidt| > 0.1` is within 20 % of Schmidt's.
+#[test]
+fn geri_modeling_differences_move_toward_schmidt() {
+    let on = Modeling::default();
+    let off = Modeling { twist_rate: false };
+    let closer = |a: &[(String, f64, f64)], b: &[(String, f64, f64)], names: &[&str], why: &str| {
+        for n in names {
+            let ((x, s), (y, _)) = (get(a, n), get(b, n));
+            println!("{why}: {n}: {x:.4} -> {y:.4} (Schmidt {s:.4})");
+            assert!(
+                (y - s).abs() < (x - s).abs(),
+                "{why}: {n}: {x} -> {y}, Schmidt {s}"
+            );
+        }
+    };
+    let vlm = comparison_of(&geri("vlm"), on);
+    let vlm_w = comparison_of(&geri_with("vlm", true), on);
+    closer(
+        &vlm,
+        &vlm_w,
+        &[
+            "CL_alpha",
+            "CM_alpha",
+            "CL_q",
+            "CM_q",
+            "CQ_alpha_1",
+            "CQ_q_1",
+            "CQ_1,eta_1",
+            "CM_eta_1",
+            "CQ_1,delta_4",
+            "CL_eta_3",
+            "CM_eta_3",
+        ],
+        "winglets",
+    );
+    let strip_w = comparison_of(&geri_with("strip", true), on);
+    let strip_w0 = comparison_of(&geri_with("strip", true), off);
+    closer(
+        &strip_w,
+        &strip_w0,
+        &[
+            "CL_etadot_1",
+            "CM_etadot_1",
+            "CQ_1,etadot_1",
+            "CM_etadot_3",
+            "CQ_3,etadot_3",
+            "CQ_2,etadot_2",
+        ],
+        "no twist rate",
+    );
+    let vlm_w0 = comparison_of(&geri_with("vlm", true), off);
+    closer(
+        &vlm_w0,
+        &strip_w0,
+        &[
+            "CM_eta_1",
+            "CQ_1,eta_2",
+            "CQ_1,eta_3",
+            "CL_eta_2",
+            "CM_eta_2",
+            "CL_eta_3",
+            "CM_eta_3",
+            "CQ_3,eta_3",
+        ],
+        "strip theory",
+    );
+    let v = geri_with("strip", true);
+    let sch = schmidt();
+    for mode in [1, 2] {
+        let s = sch["coeffdata"]["CQ_alpha"][mode].as_f64().unwrap();
+        let (cp, qc) = cq_alpha_quarter_chord(&v, mode);
+        println!(
+            "quarter chord: CQ_alpha_{}: {cp:.4} -> {qc:.4} (Schmidt {s:.4})",
+            mode + 1
+        );
+        assert!((qc - s).abs() < (cp - s).abs(), "CQ_alpha_{}", mode + 1);
+    }
+    // all switched together
+    let mut checked = 0;
+    for (n, a, s) in &strip_w0 {
+        let first = n.ends_with("_1") || n.starts_with("CQ_1,");
+        let displacement = ["CL_eta_", "CM_eta_", "CQ_2,eta_", "CQ_3,eta_"]
+            .iter()
+            .any(|p| n.starts_with(p));
+        let flap = n == "CQ_1,delta_1" || n == "CQ_1,delta_4";
+        let lateral = n.starts_with("Cl_") || n.starts_with("CQ_p");
+        let modes_1_3 = !["_4", "_5", "_6"].iter().any(|x| n.contains(x));
+        if (first || displacement) && !flap && !lateral && modes_1_3 && s.abs() > 0.1 {
+            assert!(
+                rel(*a, *s).abs() < 0.2,
+                "all switched: {n}: {a} vs Schmidt {s}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 15, "{checked} coefficients checked");
+}
+
+/// Body-freedom flutter of Geri from its geometry (the shipped model) and
+/// from Schmidt's tables in the same model (`studies/geri_schmidt.toml`:
+/// 60.27 kt, 5.29 Hz): the geometry's speed within 5 %; its frequency is
+/// higher (6.17 Hz), and replacing the first mode's rate terms by the model
+/// with Schmidt's rate incidence, strip theory and the winglets (the
+/// differences of the table) brings both within 5 % in speed and 10 % in
+/// frequency.
+#[test]
+fn geri_geometry_body_freedom_flutter() {
+    let bff = |v: &flexdyn::Vehicle<f64>| -> (f64, f64) {
+        let kt = v.units.speed_per_kt();
+        let mut o = SweepOptions::new(30.0 * kt, 160.0 * kt, 0.5 * kt);
+        o.tol = 1e-7 * kt;
+        let s = flutter(v, ModelKind::Elastic, &o, &mut |_, _| {}).expect("sweep");
+        let p = s
+            .points
+            .iter()
+            .find(|p| {
+                p.branch == "aeroelastic_1"
+                    && p.kind == PointKind::Flutter
+                    && p.direction == Direction::Destabilizing
+            })
+            .expect("body-freedom flutter");
+        (p.speed / kt, p.frequency_hz)
+    };
+    let tables = flexdyn::load(GERI.replace("geri.toml", "geri_schmidt.toml")).unwrap();
+    let (vs, fs) = bff(&tables);
+    assert!(
+        (vs - 60.27).abs() < 0.05 && (fs - 5.29).abs() < 0.01,
+        "{vs} {fs}"
+    );
+    let (vg, fg) = bff(&geri("vlm"));
+    println!("BFF: geometry {vg:.2} kt {fg:.3} Hz, Schmidt's tables {vs:.2} kt {fs:.3} Hz");
+    assert!(rel(vg, vs).abs() < 0.05, "speed {vg} vs {vs}");
+    assert!(
+        rel(fg, fs) > 0.1 && rel(fg, fs) < 0.25,
+        "frequency {fg} vs {fs}"
+    );
+    // the model of the table's differences, as tables
+    let v = geri_with("strip", true);
+    let d = derivatives_with(&v, Options::default(), Modeling { twist_rate: false }).unwrap();
+    let mut t = apply(&v, &d);
+    if let Some(g) = t.geometry.as_mut() {
+        g.derivatives = DerivativeSource::Tables;
+    }
+    let (vt, ft) = bff(&t);
+    println!("BFF: strip, winglets, no twist rate {vt:.2} kt {ft:.3} Hz");
+    assert!(
+        rel(vt, vs).abs() < 0.05 && rel(ft, fs).abs() < 0.1,
+        "{vt} kt {ft} Hz"
+    );
 }
 
 /// mAEWing2's planform (docs/CONVENTIONS.md chords, the paper's 22 deg
