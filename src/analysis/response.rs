@@ -218,13 +218,11 @@ pub fn simulate_each<E: From<AnalysisError>>(
                         .fold(f64::NEG_INFINITY, f64::max)
                 })
                 .unwrap_or(f64::NAN);
-            return Err(ResponseError::Overflow {
+            return Err(E::from(AnalysisError::from(ResponseError::Overflow {
                 output: model.outputs[k].clone(),
                 t: s as f64 * dt,
                 growth,
-            })
-            .map_err(AnalysisError::from)
-            .map_err(E::from);
+            })));
         }
         visit(s, y.as_slice())?;
         next.gemv(1.0, &ad, &x, 0.0);

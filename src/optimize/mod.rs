@@ -45,6 +45,7 @@ pub mod problem;
 pub(crate) mod qp;
 pub mod solution;
 pub mod sqp;
+#[cfg(any(test, feature = "testing"))]
 pub mod test_problems;
 pub mod unconstrained;
 

@@ -54,16 +54,31 @@ fn geri_derivatives_converge_and_the_default_lattice_is_within_its_bands() {
     }
     println!();
     let rows: Vec<Vec<(String, f64)>> = lattices.iter().map(|&(a, b)| key(&geri(a, b))).collect();
+    // Each error relative to its reference value, with a floor: 0.05 for
+    // lift and generalized forces; for a pitching-moment derivative 0.05
+    // CL_alpha, so that a 5 % band bounds the centre-of-pressure (or
+    // neutral-point) shift, `dCM / CL_alpha`, by 0.25 % of the chord
+    // (Geri's outline planform puts its neutral point within 0.2 % of the
+    // chord of the cg: CM_alpha = 0.009, for which a plain relative error
+    // means nothing).
+    let cl_alpha = reference[0].1;
+    let floor = |name: &str| {
+        if name.starts_with("CM_") {
+            0.05 * cl_alpha.abs()
+        } else {
+            0.05
+        }
+    };
     for (i, (name, r)) in reference.iter().enumerate() {
         print!("| {name} | {r:.4} |");
         for row in &rows {
-            let e = (row[i].1 - r) / r.abs().max(0.05);
+            let e = (row[i].1 - r) / r.abs().max(floor(name));
             print!(" {:+.1} % |", 100.0 * e);
         }
         println!();
         errs.push(
             rows.iter()
-                .map(|row| ((row[i].1 - r) / r.abs().max(0.05)).abs())
+                .map(|row| ((row[i].1 - r) / r.abs().max(floor(name))).abs())
                 .collect::<Vec<f64>>(),
         );
     }
