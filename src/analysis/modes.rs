@@ -7,9 +7,16 @@
 //! normalized to sum to one. States are grouped as
 //! - `phugoid`: `u`, `theta`;
 //! - `short_period`: `alpha`, `q`;
-//! - `aeroelastic_k`: `eta_k`, `etadot_k`.
+//! - `aeroelastic_k`: `eta_k`, `etadot_k`;
 //!
-//! Each group holds two states, so it takes one complex pair or two real
+//! and in six-DOF models (`w` takes the place of `alpha` in body axes)
+//! - `altitude`: `h` (one real pole, zero), `heading`: `psi` (likewise);
+//! - `dutch_roll`: `beta`, `r`;
+//! - `roll`: `p` (the roll subsidence, one real pole);
+//! - `spiral`: `phi` (one real pole).
+//!
+//! Each group holds two states (the six-DOF `altitude`, `roll`, `spiral` and
+//! `heading` one), so it takes one complex pair or two real
 //! poles. Poles (one per conjugate pair) are assigned greedily: all (pole,
 //! group) pairs sorted by group participation, largest first, each pole to the
 //! first group that still has room. A group that receives two real poles
@@ -139,6 +146,8 @@ fn numbered(name: &str, prefix: &str) -> Option<usize> {
 /// for `k = 1, 2, ...` while `eta_k` exists.
 fn groups(states: &[String]) -> Vec<Group> {
     let (mut u, mut theta, mut alpha, mut q) = (None, None, None, None);
+    // six-DOF states
+    let (mut h, mut beta, mut phi, mut p, mut r, mut psi) = (None, None, None, None, None, None);
     // eta_k and etadot_k at index k - 1
     let mut eta: Vec<Option<usize>> = Vec::new();
     let mut etadot: Vec<Option<usize>> = Vec::new();
@@ -149,8 +158,15 @@ fn groups(states: &[String]) -> Vec<Group> {
         match s.as_str() {
             "u" => first(&mut u, i),
             "theta" => first(&mut theta, i),
-            "alpha" => first(&mut alpha, i),
+            // `w` in body axes, `alpha` in stability axes
+            "alpha" | "w" => first(&mut alpha, i),
             "q" => first(&mut q, i),
+            "h" => first(&mut h, i),
+            "beta" => first(&mut beta, i),
+            "phi" => first(&mut phi, i),
+            "p" => first(&mut p, i),
+            "r" => first(&mut r, i),
+            "psi" => first(&mut psi, i),
             _ => {
                 let (list, k) = if let Some(k) = numbered(s, "eta_") {
                     (&mut eta, k)
@@ -174,6 +190,19 @@ fn groups(states: &[String]) -> Vec<Group> {
         Group::new("phugoid".to_string(), u, theta),
         Group::new("short_period".to_string(), alpha, q),
     ];
+    // six-DOF groups, only where their states exist (a longitudinal model
+    // has exactly the groups above and the aeroelastic ones)
+    for (name, a, b) in [
+        ("altitude", h, None),
+        ("dutch_roll", beta, r),
+        ("roll", p, None),
+        ("spiral", phi, None),
+        ("heading", psi, None),
+    ] {
+        if a.is_some() {
+            g.push(Group::new(name.to_string(), a, b));
+        }
+    }
     for (k, e) in eta.iter().map_while(|e| *e).enumerate() {
         let d = etadot.get(k).copied().flatten();
         g.push(Group::new(format!("aeroelastic_{}", k + 1), Some(e), d));

@@ -85,7 +85,7 @@ pub(super) fn dims<T: Scalar>(veh: &Vehicle<T>) -> Dim<T> {
         v,
         c2v,
         rate,
-        g: veh.units.gravity(),
+        g: veh.gravity(),
     }
 }
 
@@ -100,7 +100,7 @@ fn state_names(n: usize) -> Vec<String> {
 }
 
 /// The rigid block A_R (paper Eq. 24, upper left).
-fn rigid_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>) {
+pub(super) fn rigid_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>) {
     let r = &veh.rigid;
     let mv = d.m.clone() * d.v.clone();
     // u row (Eq. 5 with Eq. 11): X_u u + X_alpha alpha - g theta + X_q q
@@ -120,7 +120,7 @@ fn rigid_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &mut DMatrix<T>) {
 }
 
 /// The rigid rows of B (X_delta, Z_delta / V, M_delta; Eqs. 11-15).
-fn rigid_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, b: &mut DMatrix<T>) {
+pub(super) fn rigid_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, b: &mut DMatrix<T>) {
     let mv = d.m.clone() * d.v.clone();
     for (j, c) in veh.controls.iter().enumerate() {
         b[(0, j)] = -(d.qs.clone() * c.cd.clone()) / d.m.clone();
@@ -137,6 +137,9 @@ fn has_slopes<T>(veh: &Vehicle<T>) -> bool {
 
 /// The rigid-body model (4 states).
 pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
+    if let Some(sd) = &veh.six_dof {
+        return super::six_dof::model(veh, sd, false);
+    }
     let d = dims(veh);
     let nc = veh.n_controls();
     let mut a = DMatrix::<T>::zeros(4, 4);
@@ -169,7 +172,7 @@ pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
 }
 
 /// A of the fully elastic (nDOF) model, paper Eq. 24.
-fn elastic_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
+pub(super) fn elastic_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
     let n = veh.n_modes();
     let layout = StateLayout::new(n);
     let ns = layout.len();
@@ -204,7 +207,7 @@ fn elastic_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
 
 /// B of the fully elastic model (Sec. III.B.1): rigid rows and the modal
 /// forces `Xi_i,delta_j / M_i`.
-fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
+pub(super) fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
     let n = veh.n_modes();
     let nc = veh.n_controls();
     let layout = StateLayout::new(n);
@@ -251,8 +254,8 @@ pub fn state_matrix<T: Scalar>(
     veh: &Vehicle<T>,
     kind: ModelKind,
 ) -> Result<DMatrix<T>, ModelError> {
-    if !veh.feedback.is_empty() {
-        // the closed loop needs B, C and D too
+    if !veh.feedback.is_empty() || veh.six_dof.is_some() {
+        // the closed loop needs B, C and D too; six-DOF: one builder
         return Ok(assemble(veh, kind)?.a);
     }
     let d = dims(veh);
@@ -269,6 +272,9 @@ pub fn state_matrix<T: Scalar>(
 
 /// The fully elastic (nDOF) model, paper Eq. 24 (A) and the B of Sec. III.B.1.
 pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
+    if let Some(sd) = &veh.six_dof {
+        return super::six_dof::model(veh, sd, true);
+    }
     let d = dims(veh);
     let nc = veh.n_controls();
     let a = elastic_a(veh, &d);
@@ -343,16 +349,18 @@ pub fn residualize<T: Scalar>(
     if n == 0 {
         return Err(ModelError::NoModes);
     }
-    let layout = StateLayout::new(n);
-    let (eta, etadot) = (layout.eta(0), layout.etadot(0));
+    // the rigid states come first, then eta, then etadot: 4 of them in
+    // the longitudinal model (StateLayout), more in a six-DOF one
+    let nr = full.states.len() - 2 * n;
+    let (eta, etadot) = (nr, nr + n);
     let a = &full.a;
-    let a_r = a.view((0, 0), (4, 4)).clone_owned();
-    let a_r_eta = a.view((0, eta), (4, n)).clone_owned();
-    let a_er = a.view((etadot, 0), (n, 4)).clone_owned();
+    let a_r = a.view((0, 0), (nr, nr)).clone_owned();
+    let a_r_eta = a.view((0, eta), (nr, n)).clone_owned();
+    let a_er = a.view((etadot, 0), (n, nr)).clone_owned();
     let a_eta = a.view((etadot, eta), (n, n)).clone_owned();
-    let b_r = full.b.rows(0, 4).clone_owned();
+    let b_r = full.b.rows(0, nr).clone_owned();
     let b_e = full.b.rows(etadot, n).clone_owned();
-    let c_r = full.c.columns(0, 4).clone_owned();
+    let c_r = full.c.columns(0, nr).clone_owned();
     let c_eta = full.c.columns(eta, n).clone_owned();
     // Conditioning check on the f64 part (Eq. 30 needs A_eta^-1): smallest
     // singular value of A_eta relative to the largest structural stiffness
@@ -401,7 +409,7 @@ pub fn residualize<T: Scalar>(
         b: b_sea,
         c: c_sea,
         d: d_sea,
-        states: full.states[..4].to_vec(),
+        states: full.states[..nr].to_vec(),
         inputs: full.inputs.clone(),
         outputs: keep.iter().map(|&k| full.outputs[k].clone()).collect(),
         speed: full.speed.clone(),

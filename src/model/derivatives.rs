@@ -69,13 +69,37 @@ pub fn sea_derivatives<T: Scalar>(veh: &Vehicle<T>, model: &StateSpace<T>) -> No
     let iyy = veh.mass.iyy.clone();
     let (a, b) = (&model.a, &model.b);
     let nc = b.ncols();
+    // The entries of the alpha-state rows (a six-DOF model in body axes has
+    // the state w = V alpha and the kinematic term U0 in A[w, q]:
+    // docs/six-dof.md).
+    let body = veh
+        .six_dof
+        .as_ref()
+        .filter(|sd| sd.axes == crate::vehicle::Axes::Body);
+    let (a13, a31, b_alpha): (T, T, Vec<T>) = match body {
+        None => (
+            a[(1, 3)].clone(),
+            a[(3, 1)].clone(),
+            (0..nc).map(|j| b[(1, j)].clone()).collect(),
+        ),
+        Some(sd) => {
+            let v = model.speed.clone();
+            let u0 = v.clone() * (sd.alpha0_deg.clone() * (std::f64::consts::PI / 180.0)).cos();
+            (
+                (a[(1, 3)].clone() - u0 + v.clone()) / v.clone(),
+                a[(3, 1)].clone() * v.clone(),
+                (0..nc).map(|j| b[(1, j)].clone() / v.clone()).collect(),
+            )
+        }
+    };
     NondimDerivatives {
         CL_alpha: -(a[(1, 1)].clone() * mv.clone()) / qs.clone() - veh.rigid.cd_0.clone(),
-        CL_q: (T::one() - a[(1, 3)].clone()) * mv.clone() / (qs.clone() * c2v.clone()),
-        CM_alpha: a[(3, 1)].clone() * iyy.clone() / qsc.clone(),
+        CL_q: (T::one() - a13) * mv.clone() / (qs.clone() * c2v.clone()),
+        CM_alpha: a31 * iyy.clone() / qsc.clone(),
         CM_q: a[(3, 3)].clone() * iyy.clone() / (qsc.clone() * c2v),
-        CL_delta: (0..nc)
-            .map(|j| -(b[(1, j)].clone() * mv.clone()) / qs.clone())
+        CL_delta: b_alpha
+            .into_iter()
+            .map(|x| -(x * mv.clone()) / qs.clone())
             .collect(),
         CM_delta: (0..nc)
             .map(|j| b[(3, j)].clone() * iyy.clone() / qsc.clone())

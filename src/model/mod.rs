@@ -14,6 +14,7 @@ pub mod adjoint_io;
 pub mod assemble;
 pub mod derivatives;
 pub mod feedback;
+pub mod six_dof;
 
 pub use assemble::{
     assemble, elastic, enters_state_matrix, residualize, rigid, state_matrix, ModelError,
@@ -56,6 +57,23 @@ impl StateLayout {
     }
     pub fn is_empty(&self) -> bool {
         false
+    }
+}
+
+/// The unit of a rigid-body state or output as the models name them
+/// (`u`, `w` in the file's speed unit `speed`; `h` in its length unit
+/// `length`; angles `alpha`, `theta`, `beta`, `phi`, `psi`, `theta_cb` in
+/// rad; rates `q`, `p`, `r`, `q_cb`, `q_cb_elastic_i` in rad/s): the one
+/// place that knows them (reports, responses, exports). `None` for the
+/// modal coordinates and anything else.
+pub fn signal_unit(name: &str, speed: &str, length: &str) -> Option<String> {
+    match name {
+        "u" | "w" => Some(speed.to_string()),
+        "h" => Some(length.to_string()),
+        "alpha" | "theta" | "theta_cb" | "beta" | "phi" | "psi" => Some("rad".into()),
+        "q" | "p" | "r" => Some("rad/s".into()),
+        n if n.starts_with("q_cb") => Some("rad/s".into()),
+        _ => None,
     }
 }
 

@@ -51,12 +51,11 @@ pub struct ExportDoc {
 }
 
 /// Unit of a state or output named as flexdyn names them.
-fn unit_of(name: &str, speed_unit: &str) -> String {
+fn unit_of(name: &str, speed_unit: &str, length_unit: &str) -> String {
+    if let Some(u) = crate::model::signal_unit(name, speed_unit, length_unit) {
+        return u;
+    }
     match name {
-        "u" => speed_unit.to_string(),
-        "alpha" | "theta" | "theta_cb" => "rad".into(),
-        "q" => "rad/s".into(),
-        n if n.starts_with("q_cb") => "rad/s".into(),
         n if n.starts_with("etadot_") => "1/s (modal rate)".into(),
         n if n.starts_with("eta_") => "- (modal coordinate)".into(),
         _ => "-".into(),
@@ -106,7 +105,11 @@ impl ExportDoc {
                 .iter()
                 .map(|n| Named {
                     name: n.clone(),
-                    unit: if input { "rad".into() } else { unit_of(n, su) },
+                    unit: if input {
+                        "rad".into()
+                    } else {
+                        unit_of(n, su, v.units.length())
+                    },
                 })
                 .collect()
         };

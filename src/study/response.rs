@@ -233,12 +233,7 @@ pub struct ResponseDoc {
 
 /// Unit of an output in state units.
 pub fn output_unit(name: &str, v: &Vehicle<f64>) -> String {
-    match name {
-        "u" => v.units.speed().to_string(),
-        "alpha" | "theta" | "theta_cb" => "rad".into(),
-        n if n == "q" || n.starts_with("q_cb") => "rad/s".into(),
-        _ => "-".into(),
-    }
+    crate::model::signal_unit(name, v.units.speed(), v.units.length()).unwrap_or_else(|| "-".into())
 }
 
 /// Factor and unit for display: angles in deg when the deflection is in deg.

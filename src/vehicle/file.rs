@@ -107,6 +107,22 @@ struct FileVehicle {
     geometry: Option<FileGeometry>,
     #[serde(default)]
     feedback: Vec<FileFeedback>,
+    six_dof: Option<FileSixDof>,
+    lateral: Option<FileLateral>,
+}
+
+/// `[six_dof]`: the switch and settings of the six-DOF models.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileSixDof {
+    #[serde(default)]
+    axes: super::Axes,
+    alpha0_deg: Option<f64>,
+    theta0_deg: Option<f64>,
+    #[serde(default)]
+    altitude: bool,
+    #[serde(default)]
+    heading: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -123,6 +139,9 @@ struct FileMass {
     weight: Option<f64>,
     mass: Option<f64>,
     iyy: f64,
+    ixx: Option<f64>,
+    izz: Option<f64>,
+    ixz: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -131,6 +150,7 @@ struct FileFlight {
     speed: f64,
     altitude: Option<f64>,
     density: Option<f64>,
+    gravity: Option<f64>,
 }
 
 /// The serde type of a coefficient in the file: a number for the rows a
@@ -157,6 +177,36 @@ macro_rules! file_rigid {
 }
 super::names::rigid_table!(file_rigid);
 
+macro_rules! file_lateral_struct {
+    ($name:ident, $what:literal, $(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        #[doc = $what]
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(non_snake_case)]
+        struct $name {
+            $($key: file_type!($presence),)*
+        }
+    };
+}
+macro_rules! file_lateral {
+    ($($row:tt),* $(,)?) => {
+        file_lateral_struct!(FileLateral, "`[lateral]`: the rows of [`names::LATERAL`](super::names::LATERAL).", $($row),*);
+    };
+}
+macro_rules! file_control_lateral {
+    ($($row:tt),* $(,)?) => {
+        file_lateral_struct!(FileControlLateral, "A control's `lateral`: the rows of [`names::CONTROL_LATERAL`](super::names::CONTROL_LATERAL).", $($row),*);
+    };
+}
+macro_rules! file_mode_lateral {
+    ($($row:tt),* $(,)?) => {
+        file_lateral_struct!(FileModeLateral, "A mode's `lateral`: the rows of [`names::MODE_LATERAL`](super::names::MODE_LATERAL).", $($row),*);
+    };
+}
+super::names::lateral_table!(file_lateral);
+super::names::control_lateral_table!(file_control_lateral);
+super::names::mode_lateral_table!(file_mode_lateral);
+
 macro_rules! file_control {
     ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
         /// `[[controls]]`: name, description, the rows of
@@ -170,6 +220,8 @@ macro_rules! file_control {
             $($key: file_type!($presence),)*
             min_deg: Option<f64>,
             max_deg: Option<f64>,
+            symmetry: Option<super::Symmetry>,
+            lateral: Option<FileControlLateral>,
         }
     };
 }
@@ -194,6 +246,8 @@ macro_rules! file_mode {
             $($akey: Option<Vec<f64>>,)*
             pitch_slope: Option<f64>,
             shape: Option<FileShape>,
+            symmetry: Option<super::ModeSymmetry>,
+            lateral: Option<FileModeLateral>,
         }
     };
 }
@@ -219,11 +273,27 @@ const RIGID: Section = Section {
 };
 const CONTROL: Section = Section {
     keys: fields_of::<FileControl>,
+    children: &[("lateral", &CONTROL_LATERAL)],
+};
+const CONTROL_LATERAL: Section = Section {
+    keys: fields_of::<FileControlLateral>,
     children: &[],
 };
 const MODE: Section = Section {
     keys: fields_of::<FileMode>,
-    children: &[("shape", &SHAPE)],
+    children: &[("shape", &SHAPE), ("lateral", &MODE_LATERAL)],
+};
+const MODE_LATERAL: Section = Section {
+    keys: fields_of::<FileModeLateral>,
+    children: &[],
+};
+const SIX_DOF: Section = Section {
+    keys: fields_of::<FileSixDof>,
+    children: &[],
+};
+const LATERAL: Section = Section {
+    keys: fields_of::<FileLateral>,
+    children: &[],
 };
 const SHAPE: Section = Section {
     keys: fields_of::<FileShape>,
@@ -264,6 +334,8 @@ pub(crate) const VEHICLE: Section = Section {
         ("controls", &CONTROL),
         ("modes", &MODE),
         ("geometry", &GEOMETRY),
+        ("six_dof", &SIX_DOF),
+        ("lateral", &LATERAL),
     ],
 };
 

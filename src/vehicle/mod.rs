@@ -69,6 +69,122 @@ pub enum Air<T> {
 pub struct Flight<T> {
     pub speed: T,
     pub air: Air<T>,
+    /// Gravity in the file's acceleration unit, when the file sets it
+    /// (`flight.gravity`; else the unit system's standard gravity).
+    pub gravity: Option<f64>,
+}
+
+/// The axes of a six-DOF model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Axes {
+    /// Stability axes (x along the trim velocity; states `u, alpha`): the
+    /// longitudinal block is exactly the longitudinal model's.
+    #[default]
+    Stability,
+    /// Body axes at a trim angle of attack `alpha0` (states `u, w`;
+    /// `U0 = V cos alpha0`, `W0 = V sin alpha0`); the file's `CL`, `CD`
+    /// are then the body-axis `-C_Z`, `-C_X`.
+    Body,
+}
+
+/// How a control moves (six-DOF files): a symmetric pair (longitudinal
+/// derivatives only), an antisymmetric pair (lateral derivatives only) or
+/// one surface (both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Symmetry {
+    #[default]
+    Symmetric,
+    Antisymmetric,
+    /// One surface, or any control whose derivatives are both longitudinal
+    /// and lateral.
+    Single,
+}
+
+/// The declared symmetry of an elastic mode (six-DOF files; optional).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeSymmetry {
+    /// Symmetric about the plane of symmetry: no lateral coefficients.
+    Symmetric,
+    /// Antisymmetric: no longitudinal aerodynamic coefficients.
+    Antisymmetric,
+}
+
+/// The six-degree-of-freedom part of a vehicle (`[six_dof]`, the roll and
+/// yaw inertias of `[mass]` and `[lateral]`): with it the models carry the
+/// lateral-directional states `beta, phi, p, r` (paper Eqs. 5-17).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SixDof<T> {
+    pub axes: Axes,
+    /// Trim angle of attack, degrees (body axes; 0 in stability axes).
+    pub alpha0_deg: T,
+    /// Reference pitch attitude `Theta0`, degrees.
+    pub theta0_deg: T,
+    /// The altitude state `h` (adds a zero eigenvalue).
+    pub altitude: bool,
+    /// The heading state `psi` (adds a zero eigenvalue).
+    pub heading: bool,
+    pub ixx: T,
+    pub izz: T,
+    pub ixz: T,
+    pub lateral: Lateral<T>,
+}
+
+macro_rules! lateral_struct {
+    ($name:ident, $(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $name<T> {
+            $(#[doc = concat!("`", stringify!($key), "`: ", $doc, ".")] pub $field: T,)*
+        }
+
+        impl<T> $name<T> {
+            pub fn coefficients(&self) -> Vec<&T> {
+                vec![$(&self.$field),*]
+            }
+
+            /// The same table with every value mapped; `path` makes the
+            /// registry path of a key.
+            fn map_keys<U>(
+                &self,
+                path: &mut impl FnMut(&'static str) -> ParamPath,
+                f: &mut impl FnMut(ParamPath, &T) -> U,
+            ) -> $name<U> {
+                $name {
+                    $($field: f(path(stringify!($key)), &self.$field),)*
+                }
+            }
+        }
+
+        impl<T: Scalar> $name<T> {
+            /// Every coefficient zero.
+            pub fn zero() -> Self {
+                $name { $($field: T::zero(),)* }
+            }
+        }
+    };
+}
+macro_rules! lateral_rigid_struct {
+    ($($row:tt),* $(,)?) => { lateral_struct!(Lateral, $($row),*); };
+}
+macro_rules! lateral_control_struct {
+    ($($row:tt),* $(,)?) => { lateral_struct!(ControlLateral, $($row),*); };
+}
+macro_rules! lateral_mode_struct {
+    ($($row:tt),* $(,)?) => { lateral_struct!(ModeLateral, $($row),*); };
+}
+names::lateral_table!(lateral_rigid_struct);
+names::control_lateral_table!(lateral_control_struct);
+names::mode_lateral_table!(lateral_mode_struct);
+
+/// The registry path of `controls[j].lateral.<key>`.
+fn control_lateral_path(j: usize) -> impl FnMut(&'static str) -> ParamPath {
+    move |key| ParamPath::Control(j, names::lateral_field(key))
+}
+/// The registry path of `modes[i].lateral.<key>`.
+fn mode_lateral_path(i: usize) -> impl FnMut(&'static str) -> ParamPath {
+    move |key| ParamPath::Mode(i, names::lateral_field(key))
 }
 
 macro_rules! rigid_struct {
@@ -111,6 +227,10 @@ macro_rules! control_struct {
             /// parameters: they are bounds, not model inputs).
             pub min_deg: f64,
             pub max_deg: f64,
+            /// How the control moves (six-DOF files; symmetric otherwise).
+            pub symmetry: Symmetry,
+            /// Its lateral derivatives (six-DOF files only).
+            pub lateral: Option<ControlLateral<T>>,
         }
 
         impl<T> Control<T> {
@@ -127,6 +247,11 @@ macro_rules! control_struct {
                     $($field: f(ParamPath::Control(j, stringify!($key)), &self.$field),)*
                     min_deg: self.min_deg,
                     max_deg: self.max_deg,
+                    symmetry: self.symmetry,
+                    lateral: self
+                        .lateral
+                        .as_ref()
+                        .map(|l| l.map_keys(&mut control_lateral_path(j), f)),
                 }
             }
         }
@@ -154,6 +279,10 @@ macro_rules! mode_struct {
             pub pitch_slope: Option<T>,
             /// Mode shape along the reference axis (for the aero layer).
             pub shape: Option<ModeShape<T>>,
+            /// The declared symmetry (six-DOF files; optional).
+            pub symmetry: Option<ModeSymmetry>,
+            /// Its lateral coefficients (six-DOF files only).
+            pub lateral: Option<ModeLateral<T>>,
         }
 
         impl<T: Clone> Mode<T> {
@@ -183,6 +312,11 @@ macro_rules! mode_struct {
                         .pitch_slope
                         .as_ref()
                         .map(|p| f(ParamPath::Mode(i, "pitch_slope"), p)),
+                    symmetry: self.symmetry,
+                    lateral: self
+                        .lateral
+                        .as_ref()
+                        .map(|l| l.map_keys(&mut mode_lateral_path(i), f)),
                     shape: self.shape.as_ref().map(|sh| {
                         let mut arr = |field: &'static str, v: &[T]| -> Vec<U> {
                             v.iter()
@@ -223,6 +357,8 @@ pub struct Vehicle<T> {
     /// Static output feedback loops (`[[feedback]]`): when present, every
     /// model is the closed loop ([`crate::model::feedback`]).
     pub feedback: Vec<Feedback<T>>,
+    /// The six-DOF part (`[six_dof]`); `None`: the longitudinal models.
+    pub six_dof: Option<SixDof<T>>,
 }
 
 impl<T: Clone> Vehicle<T> {
@@ -256,7 +392,20 @@ impl<T: Clone> Vehicle<T> {
                 Air::Altitude(h) => Air::Altitude(f(F("flight.altitude"), h)),
                 Air::Density(d) => Air::Density(f(F("flight.density"), d)),
             },
+            gravity: self.flight.gravity,
         };
+        // six-DOF parameters: after the flight condition, before [rigid]
+        let six_dof = self.six_dof.as_ref().map(|sd| SixDof {
+            axes: sd.axes,
+            alpha0_deg: f(F("six_dof.alpha0_deg"), &sd.alpha0_deg),
+            theta0_deg: f(F("six_dof.theta0_deg"), &sd.theta0_deg),
+            altitude: sd.altitude,
+            heading: sd.heading,
+            ixx: f(F("mass.ixx"), &sd.ixx),
+            izz: f(F("mass.izz"), &sd.izz),
+            ixz: f(F("mass.ixz"), &sd.ixz),
+            lateral: sd.lateral.map_keys(&mut names::lateral_path, f),
+        });
         let rigid = self.rigid.map_fields(f);
         let controls = self
             .controls
@@ -334,6 +483,7 @@ impl<T: Clone> Vehicle<T> {
             modes,
             geometry,
             feedback,
+            six_dof,
         }
     }
 
@@ -471,18 +621,42 @@ impl Vehicle<f64> {
     }
 }
 
+impl<T> Vehicle<T> {
+    /// Gravity in the file's unit: `flight.gravity` when the file sets it,
+    /// else the unit system's standard gravity.
+    pub fn gravity(&self) -> f64 {
+        self.flight.gravity.unwrap_or_else(|| self.units.gravity())
+    }
+    /// Whether the models are six-DOF (`[six_dof]`).
+    pub fn is_six_dof(&self) -> bool {
+        self.six_dof.is_some()
+    }
+
+    /// Turn off the six-DOF altitude and heading states: pure integrators
+    /// (their columns of `A` are zero), each adding one structurally zero
+    /// eigenvalue and changing no other. Flutter sweeps, crossings and KS
+    /// aggregates use the model without them, so that a zero that round-off
+    /// puts at +-1e-16 is never reported as a crossing.
+    pub fn drop_neutral_states(&mut self) {
+        if let Some(sd) = &mut self.six_dof {
+            sd.altitude = false;
+            sd.heading = false;
+        }
+    }
+}
+
 impl<T: Scalar> Vehicle<T> {
     /// Vehicle mass.
     pub fn mass(&self) -> T {
         match &self.mass.mass {
             MassSpec::Mass(m) => m.clone(),
-            MassSpec::Weight(w) => w.clone() / self.units.gravity(),
+            MassSpec::Weight(w) => w.clone() / self.gravity(),
         }
     }
     /// Vehicle weight.
     pub fn weight(&self) -> T {
         match &self.mass.mass {
-            MassSpec::Mass(m) => m.clone() * self.units.gravity(),
+            MassSpec::Mass(m) => m.clone() * self.gravity(),
             MassSpec::Weight(w) => w.clone(),
         }
     }

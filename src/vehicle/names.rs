@@ -35,6 +35,8 @@ pub enum Unit {
     PerRad,
     /// Per `q cbar / 2V` (rigid rate derivatives).
     PerQhat,
+    /// Per `p b / 2V` or `r b / 2V` (rigid lateral rate derivatives).
+    PerPhat,
     /// Per elastic rate in the file's `elastic_rates` convention.
     ElasticRate,
     /// Per unit of the modal coordinate `eta`.
@@ -55,6 +57,7 @@ impl Unit {
         match self {
             Unit::PerRad => "per rad".into(),
             Unit::PerQhat => "per (q cbar/2V)".into(),
+            Unit::PerPhat => "per (rate b/2V)".into(),
             Unit::ElasticRate => match rates {
                 RateConvention::PerV => "per (rate/V)".into(),
                 RateConvention::PerQhat => "per (rate cbar/2V)".into(),
@@ -191,7 +194,64 @@ macro_rules! mode_table {
     };
 }
 
-pub(crate) use {control_table, mode_table, rigid_table};
+/// The rigid lateral-directional derivatives of a six-DOF file, `[lateral]`
+/// (side force, rolling and yawing moment; rates per `p b / 2V`, `r b / 2V`;
+/// moments normalized by `qbar S b`). Separate tables keep the rolling
+/// moment `Cl_*` apart from the lift `CL_*`: no table holds two keys that
+/// differ only by letter case.
+macro_rules! lateral_table {
+    ($view:ident) => {
+        $view! {
+            (cy_beta, CY_beta, PerRad, Required, A, "side force due to sideslip"),
+            (cy_p, CY_p, PerPhat, Zero, A, "side force due to roll rate"),
+            (cy_r, CY_r, PerPhat, Zero, A, "side force due to yaw rate"),
+            (croll_beta, Cl_beta, PerRad, Required, A, "rolling moment due to sideslip (dihedral effect)"),
+            (croll_p, Cl_p, PerPhat, Required, A, "roll damping"),
+            (croll_r, Cl_r, PerPhat, Zero, A, "rolling moment due to yaw rate"),
+            (cn_beta, Cn_beta, PerRad, Required, A, "yawing moment due to sideslip (weathercock stability)"),
+            (cn_p, Cn_p, PerPhat, Zero, A, "yawing moment due to roll rate"),
+            (cn_r, Cn_r, PerPhat, Required, A, "yaw damping"),
+        }
+    };
+}
+
+/// The lateral derivatives of one control of a six-DOF file, the control's
+/// `lateral = { .. }` table, per rad of deflection (moments by `qbar S b`).
+macro_rules! control_lateral_table {
+    ($view:ident) => {
+        $view! {
+            (cy, CY, PerRad, Zero, B, "side force due to deflection"),
+            (croll, Cl, PerRad, Zero, B, "rolling moment due to deflection"),
+            (cn, Cn, PerRad, Zero, B, "yawing moment due to deflection"),
+        }
+    };
+}
+
+/// The lateral coefficients of one elastic mode of a six-DOF file, the
+/// mode's `lateral = { .. }` table: side force and moments due to the
+/// modal displacement and rate, and the generalized force due to sideslip,
+/// roll and yaw rate (normalized by `qbar S b`; every rate in the file's
+/// `elastic_rates` convention, as the longitudinal `CQ_q`).
+macro_rules! mode_lateral_table {
+    ($view:ident) => {
+        $view! {
+            (cy_eta, CY_eta, PerEta, Zero, A, "side force due to the modal displacement"),
+            (cy_etadot, CY_etadot, ElasticRate, Zero, A, "side force due to the modal rate"),
+            (croll_eta, Cl_eta, PerEta, Zero, A, "rolling moment due to the modal displacement"),
+            (croll_etadot, Cl_etadot, ElasticRate, Zero, A, "rolling moment due to the modal rate"),
+            (cn_eta, Cn_eta, PerEta, Zero, A, "yawing moment due to the modal displacement"),
+            (cn_etadot, Cn_etadot, ElasticRate, Zero, A, "yawing moment due to the modal rate"),
+            (cq_beta, CQ_beta, PerRad, Zero, A, "generalized force due to sideslip (by qbar S b)"),
+            (cq_p, CQ_p, ElasticRate, Zero, A, "generalized force due to roll rate (by qbar S b)"),
+            (cq_r, CQ_r, ElasticRate, Zero, A, "generalized force due to yaw rate (by qbar S b)"),
+        }
+    };
+}
+
+pub(crate) use {
+    control_lateral_table, control_table, lateral_table, mode_lateral_table, mode_table,
+    rigid_table,
+};
 
 /// The metadata view: a `&[Coefficient]` of a table's rows.
 macro_rules! coefficients {
@@ -232,6 +292,56 @@ pub const CONTROL: &[Coefficient] = control_table!(coefficients);
 pub const MODE: &[Coefficient] = mode_table!(mode_scalars);
 /// `[[modes]]` array coefficients, in registry order.
 pub const MODE_ARRAYS: &[Coefficient] = mode_table!(mode_arrays);
+/// `[lateral]` (six-DOF files), in registry order.
+pub const LATERAL: &[Coefficient] = lateral_table!(coefficients);
+/// A control's `lateral` table (six-DOF files), in registry order.
+pub const CONTROL_LATERAL: &[Coefficient] = control_lateral_table!(coefficients);
+/// A mode's `lateral` table (six-DOF files), in registry order.
+pub const MODE_LATERAL: &[Coefficient] = mode_lateral_table!(coefficients);
+
+/// Every coefficient table: the longitudinal ones, then the lateral ones.
+pub const ALL: [&[Coefficient]; 7] = [
+    RIGID,
+    CONTROL,
+    MODE,
+    MODE_ARRAYS,
+    LATERAL,
+    CONTROL_LATERAL,
+    MODE_LATERAL,
+];
+
+/// The registry path `lateral.<key>` of a row of [`LATERAL`].
+pub fn lateral_path(key: &'static str) -> ParamPath {
+    match LATERAL.iter().position(|c| c.key == key) {
+        Some(k) => ParamPath::Field(LATERAL_PATHS[k]),
+        None => ParamPath::Field("lateral"),
+    }
+}
+
+macro_rules! lateral_fields {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        &[$((stringify!($key), concat!("lateral.", stringify!($key)))),*]
+    };
+}
+/// `(key, "lateral.<key>")` of the control and mode lateral tables.
+const LATERAL_FIELDS: &[&[(&str, &str)]] = &[
+    control_lateral_table!(lateral_fields),
+    mode_lateral_table!(lateral_fields),
+];
+
+/// The registry field `lateral.<key>` of a control's or a mode's lateral
+/// row (static: [`ParamPath`] holds `&'static str`).
+pub fn lateral_field(key: &'static str) -> &'static str {
+    LATERAL_FIELDS
+        .iter()
+        .flat_map(|t| t.iter())
+        .find(|(k, _)| *k == key)
+        .map_or("lateral", |(_, f)| *f)
+}
+
+/// The prefix of the registry fields of a control's and a mode's lateral
+/// table (`controls[j].lateral.Cl`, `modes[i].lateral.CQ_p`).
+pub const LATERAL_PREFIX: &str = "lateral.";
 
 /// The registry names of the rigid rows, `rigid.<KEY>` (static, for
 /// [`ParamPath::Field`]).
@@ -242,6 +352,14 @@ macro_rules! rigid_paths {
 }
 /// `rigid.<KEY>` for every row of [`RIGID`], in the same order.
 pub const RIGID_PATHS: &[&str] = rigid_table!(rigid_paths);
+
+macro_rules! lateral_paths {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        &[$(concat!("lateral.", stringify!($key))),*]
+    };
+}
+/// `lateral.<KEY>` for every row of [`LATERAL`], in the same order.
+pub const LATERAL_PATHS: &[&str] = lateral_table!(lateral_paths);
 
 /// The SEA (and rigid) non-dimensional derivatives that a 4-state model
 /// gives back (paper Tables 6 and 12): the first four rows of [`RIGID`].
@@ -260,12 +378,21 @@ pub fn derivative_outputs() -> String {
 /// control or modal coefficient or a modal array entry).
 pub fn coefficient(path: ParamPath) -> Option<&'static Coefficient> {
     match path {
-        ParamPath::Field(f) => {
-            let k = RIGID_PATHS.iter().position(|p| *p == f)?;
-            Some(&RIGID[k])
-        }
-        ParamPath::Control(_, f) => CONTROL.iter().find(|c| c.key == f),
-        ParamPath::Mode(_, f) => MODE.iter().find(|c| c.key == f),
+        ParamPath::Field(f) => match RIGID_PATHS.iter().position(|p| *p == f) {
+            Some(k) => Some(&RIGID[k]),
+            None => {
+                let k = LATERAL_PATHS.iter().position(|p| *p == f)?;
+                Some(&LATERAL[k])
+            }
+        },
+        ParamPath::Control(_, f) => match f.strip_prefix(LATERAL_PREFIX) {
+            Some(f) => CONTROL_LATERAL.iter().find(|c| c.key == f),
+            None => CONTROL.iter().find(|c| c.key == f),
+        },
+        ParamPath::Mode(_, f) => match f.strip_prefix(LATERAL_PREFIX) {
+            Some(f) => MODE_LATERAL.iter().find(|c| c.key == f),
+            None => MODE.iter().find(|c| c.key == f),
+        },
         ParamPath::ModeEntry(_, f, _) => MODE_ARRAYS.iter().find(|c| c.key == f),
         _ => None,
     }
@@ -279,9 +406,10 @@ pub fn over_controls(path: ParamPath) -> bool {
 }
 
 /// The index of a table coefficient in its table ([`RIGID`], [`CONTROL`],
-/// [`MODE`] or [`MODE_ARRAYS`]).
+/// [`MODE`] or [`MODE_ARRAYS`]; `None` for the lateral tables).
 pub fn row(path: ParamPath) -> Option<usize> {
     match path {
+        ParamPath::Control(_, f) | ParamPath::Mode(_, f) if f.starts_with(LATERAL_PREFIX) => None,
         ParamPath::Field(f) => RIGID_PATHS.iter().position(|p| *p == f),
         ParamPath::Control(_, f) => CONTROL.iter().position(|c| c.key == f),
         ParamPath::Mode(_, f) => MODE.iter().position(|c| c.key == f),
@@ -295,11 +423,8 @@ pub fn row(path: ParamPath) -> Option<usize> {
 /// table's unit for a coefficient, the quantity's unit for references,
 /// masses, flight condition, geometry and feedback.
 pub fn unit_of(field: &str, units: Units, rates: RateConvention) -> String {
-    if let Some(c) = [RIGID, CONTROL, MODE, MODE_ARRAYS]
-        .into_iter()
-        .flatten()
-        .find(|c| c.key == field)
-    {
+    let field = field.strip_prefix(LATERAL_PREFIX).unwrap_or(field);
+    if let Some(c) = ALL.into_iter().flatten().find(|c| c.key == field) {
         return c.unit.name(units, rates);
     }
     match field {
@@ -312,7 +437,9 @@ pub fn unit_of(field: &str, units: Units, rates: RateConvention) -> String {
         "chord_fraction" | "mach" => "-".into(),
         "weight" => units.force().into(),
         "mass" => units.mass().into(),
-        "iyy" => units.inertia().into(),
+        "iyy" | "ixx" | "izz" | "ixz" => units.inertia().into(),
+        "alpha0_deg" | "theta0_deg" => "deg".into(),
+        "gravity" => units.acceleration().into(),
         "speed" => units.speed().into(),
         "density" => units.density().into(),
         "gain" => "rad per unit of the output".into(),
@@ -337,6 +464,12 @@ pub fn markdown_tables() -> String {
         ("`[[controls]]`", CONTROL),
         ("`[[modes]]`", MODE),
         ("`[[modes]]` arrays", MODE_ARRAYS),
+        ("`[lateral]` (six-DOF)", LATERAL),
+        (
+            "`[[controls]]` `lateral = { .. }` (six-DOF)",
+            CONTROL_LATERAL,
+        ),
+        ("`[[modes]]` `lateral = { .. }` (six-DOF)", MODE_LATERAL),
     ] {
         s.push_str(&format!(
             "\n{section}\n\n| key | unit | in the file | reaches | meaning |\n|---|---|---|---|---|\n"
@@ -374,13 +507,19 @@ mod tests {
 
     #[test]
     fn every_key_is_declared_once_in_all_tables() {
-        let all: Vec<&str> = [RIGID, CONTROL, MODE, MODE_ARRAYS]
-            .into_iter()
-            .flatten()
-            .map(|c| c.key)
-            .collect();
+        let all: Vec<&str> = ALL.into_iter().flatten().map(|c| c.key).collect();
         for (k, key) in all.iter().enumerate() {
             assert!(!all[..k].contains(key), "{key} declared twice");
+        }
+        // and no table holds two keys that differ only by letter case
+        for table in ALL {
+            for (k, c) in table.iter().enumerate() {
+                assert!(
+                    !table[..k].iter().any(|o| o.key.eq_ignore_ascii_case(c.key)),
+                    "{} differs from another key of its table only by case",
+                    c.key
+                );
+            }
         }
     }
 

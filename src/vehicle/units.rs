@@ -95,6 +95,12 @@ impl Units {
             Units::Si => "kg m^2",
         }
     }
+    pub fn acceleration(self) -> &'static str {
+        match self {
+            Units::Us => "ft/s^2",
+            Units::Si => "m/s^2",
+        }
+    }
     pub fn area(self) -> &'static str {
         match self {
             Units::Us => "ft^2",

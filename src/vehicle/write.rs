@@ -10,6 +10,16 @@ fn list(v: &[f64]) -> String {
     format!("[{}]", items.join(", "))
 }
 
+/// An inline table `{ KEY = value, .. }` of a lateral table's rows.
+fn inline(rows: &[names::Coefficient], values: &[&f64]) -> String {
+    let items: Vec<String> = rows
+        .iter()
+        .zip(values)
+        .map(|(c, x)| format!("{} = {x:?}", c.key))
+        .collect();
+    format!("{{ {} }}", items.join(", "))
+}
+
 /// The vehicle as TOML text (values in full precision).
 pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
     let mut s = String::new();
@@ -30,22 +40,61 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
         "[reference]\narea = {:?}\nchord = {:?}\nspan = {:?}\n",
         r.area, r.chord, r.span
     );
+    let inertias = match &v.six_dof {
+        Some(sd) => format!(
+            "ixx = {:?}\nizz = {:?}\nixz = {:?}\n",
+            sd.ixx, sd.izz, sd.ixz
+        ),
+        None => String::new(),
+    };
     let _ = match v.mass.mass {
-        MassSpec::Weight(w) => writeln!(s, "[mass]\nweight = {w:?}\niyy = {:?}\n", v.mass.iyy),
-        MassSpec::Mass(m) => writeln!(s, "[mass]\nmass = {m:?}\niyy = {:?}\n", v.mass.iyy),
+        MassSpec::Weight(w) => writeln!(
+            s,
+            "[mass]\nweight = {w:?}\niyy = {:?}\n{inertias}",
+            v.mass.iyy
+        ),
+        MassSpec::Mass(m) => writeln!(
+            s,
+            "[mass]\nmass = {m:?}\niyy = {:?}\n{inertias}",
+            v.mass.iyy
+        ),
+    };
+    let gravity = match v.flight.gravity {
+        Some(g) => format!("gravity = {g:?}\n"),
+        None => String::new(),
     };
     let _ = match v.flight.air {
         Air::Altitude(h) => writeln!(
             s,
-            "[flight]\nspeed = {:?}\naltitude = {h:?}\n",
+            "[flight]\nspeed = {:?}\naltitude = {h:?}\n{gravity}",
             v.flight.speed
         ),
         Air::Density(d) => writeln!(
             s,
-            "[flight]\nspeed = {:?}\ndensity = {d:?}\n",
+            "[flight]\nspeed = {:?}\ndensity = {d:?}\n{gravity}",
             v.flight.speed
         ),
     };
+    if let Some(sd) = &v.six_dof {
+        let axes = match sd.axes {
+            super::Axes::Stability => "stability",
+            super::Axes::Body => "body",
+        };
+        let _ = writeln!(
+            s,
+            "[six_dof]\naxes = {}\nalpha0_deg = {:?}\ntheta0_deg = {:?}\naltitude = {}\nheading = {}\n",
+            q(axes),
+            sd.alpha0_deg,
+            sd.theta0_deg,
+            sd.altitude,
+            sd.heading
+        );
+        let _ = writeln!(s, "[lateral]");
+        for (c, x) in names::LATERAL.iter().zip(sd.lateral.coefficients()) {
+            let _ = writeln!(s, "{} = {x:?}", c.key);
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "[rigid]");
     for (c, x) in names::RIGID.iter().zip(v.rigid.coefficients()) {
         let _ = writeln!(s, "{} = {x:?}", c.key);
@@ -58,6 +107,19 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
         }
         for (c, x) in names::CONTROL.iter().zip(c.coefficients()) {
             let _ = writeln!(s, "{} = {x:?}", c.key);
+        }
+        if let Some(l) = &c.lateral {
+            let sym = match c.symmetry {
+                super::Symmetry::Symmetric => "symmetric",
+                super::Symmetry::Antisymmetric => "antisymmetric",
+                super::Symmetry::Single => "single",
+            };
+            let _ = writeln!(
+                s,
+                "symmetry = {}\nlateral = {}",
+                q(sym),
+                inline(names::CONTROL_LATERAL, &l.coefficients())
+            );
         }
         let _ = writeln!(s, "min_deg = {:?}\nmax_deg = {:?}\n", c.min_deg, c.max_deg);
     }
@@ -86,6 +148,20 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
                 list(&sh.x_axis),
                 list(&sh.plunge),
                 list(&sh.twist)
+            );
+        }
+        if let Some(sym) = m.symmetry {
+            let sym = match sym {
+                super::ModeSymmetry::Symmetric => "symmetric",
+                super::ModeSymmetry::Antisymmetric => "antisymmetric",
+            };
+            let _ = writeln!(s, "symmetry = {}", q(sym));
+        }
+        if let Some(l) = &m.lateral {
+            let _ = writeln!(
+                s,
+                "lateral = {}",
+                inline(names::MODE_LATERAL, &l.coefficients())
             );
         }
         s.push('\n');

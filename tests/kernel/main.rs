@@ -31,5 +31,6 @@ mod repeated_modes;
 mod residue_adjoint;
 mod residues;
 mod response;
+mod six_dof;
 mod transfer;
 mod trim;

@@ -6,5 +6,6 @@
 
 mod aero_aircraft;
 mod flutter_verification;
+mod geri_six_dof;
 mod verification_maewing1;
 mod verification_maewing2;

@@ -136,6 +136,7 @@ impl KsGrid {
 fn fixed_density<T: Scalar>(veh: &Vehicle<T>) -> Vehicle<T> {
     let mut v = veh.clone();
     v.flight.air = Air::Density(veh.density());
+    v.drop_neutral_states();
     v
 }
 

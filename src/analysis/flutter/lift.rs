@@ -24,7 +24,10 @@ pub fn lift_point<T: Scalar>(
 ) -> Result<(T, T), FlutterError> {
     let pe = &point.eigenpair;
     let v0 = point.speed;
-    let a_t = state_matrix(&veh.at_speed(T::cst(v0)), kind)?;
+    // the sweep's model: six-DOF without its neutral states
+    let mut veh = veh.at_speed(T::cst(v0));
+    veh.drop_neutral_states();
+    let a_t = state_matrix(&veh, kind)?;
     let n = pe.right.len();
     if a_t.nrows() != n || pe.a.nrows() != n {
         return Err(FlutterError::Range(

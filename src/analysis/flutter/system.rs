@@ -25,10 +25,14 @@ pub struct VehicleSystem {
 }
 
 impl VehicleSystem {
-    /// The sweep system of `veh` (density evaluated once and fixed).
+    /// The sweep system of `veh` (density evaluated once and fixed; a
+    /// six-DOF model without its altitude and heading states,
+    /// [`Vehicle::drop_neutral_states`]).
     pub fn new(veh: &Vehicle<f64>, kind: ModelKind) -> Result<Self, FlutterError> {
         let mut v = veh.clone();
         v.flight.air = Air::Density(veh.density());
+        // (six-DOF: without the altitude and heading integrators)
+        v.drop_neutral_states();
         let states = assemble(&v, kind)?.states;
         Ok(VehicleSystem {
             veh: v,

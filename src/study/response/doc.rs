@@ -195,10 +195,5 @@ pub fn skipped_notes(skipped: &[Skipped]) -> String {
 }
 
 fn display_unit_raw(name: &str, u: &UnitsDoc) -> String {
-    match name {
-        "u" => u.speed.to_string(),
-        "alpha" | "theta" | "theta_cb" => "rad".into(),
-        n if n == "q" || n.starts_with("q_cb") => "rad/s".into(),
-        _ => "-".into(),
-    }
+    crate::model::signal_unit(name, u.speed, u.length).unwrap_or_else(|| "-".into())
 }

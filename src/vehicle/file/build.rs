@@ -65,6 +65,8 @@ macro_rules! control_coefficients {
             Ok(Control {
                 min_deg,
                 max_deg,
+                symmetry: Default::default(),
+                lateral: None,
                 $($field: take(
                     given,
                     format!(concat!("controls[{}].", stringify!($key)), j),
@@ -127,13 +129,309 @@ macro_rules! mode_coefficients {
                 $($afield: arrays.next().unwrap_or_default(),)*
                 pitch_slope,
                 shape,
+                symmetry: None,
+                lateral: None,
             }
         }
     };
 }
 names::mode_table!(mode_coefficients);
 
-pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputError> {
+macro_rules! lateral_builder {
+    ($fn_name:ident, $file_ty:ident, $ty:ident, $(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        /// A lateral table from the file, row by row; `prefix` makes the
+        /// dotted names (`lateral.`, `controls[2].lateral.`).
+        fn $fn_name(
+            t: $file_ty,
+            prefix: &str,
+            given: &mut Vec<String>,
+            missing: &impl Fn(&str) -> InputError,
+        ) -> Result<crate::vehicle::$ty<f64>, InputError> {
+            Ok(crate::vehicle::$ty {
+                $($field: take(
+                    given,
+                    format!(concat!("{}", stringify!($key)), prefix),
+                    t.$key,
+                    Presence::$presence,
+                    false,
+                    missing,
+                )?,)*
+            })
+        }
+    };
+}
+macro_rules! build_lateral_rigid {
+    ($($row:tt),* $(,)?) => { lateral_builder!(build_lateral, FileLateral, Lateral, $($row),*); };
+}
+macro_rules! build_lateral_control {
+    ($($row:tt),* $(,)?) => { lateral_builder!(build_control_lateral, FileControlLateral, ControlLateral, $($row),*); };
+}
+macro_rules! build_lateral_mode {
+    ($($row:tt),* $(,)?) => { lateral_builder!(build_mode_lateral, FileModeLateral, ModeLateral, $($row),*); };
+}
+names::lateral_table!(build_lateral_rigid);
+names::control_lateral_table!(build_lateral_control);
+names::mode_lateral_table!(build_lateral_mode);
+
+/// The six-DOF parts of a file, checked (`None`: a longitudinal file, and
+/// then none of them may be given).
+struct SixDofParts {
+    six_dof: crate::vehicle::SixDof<f64>,
+    controls: Vec<(
+        crate::vehicle::Symmetry,
+        crate::vehicle::ControlLateral<f64>,
+    )>,
+    modes: Vec<(
+        Option<crate::vehicle::ModeSymmetry>,
+        crate::vehicle::ModeLateral<f64>,
+    )>,
+}
+
+fn six_dof_parts(
+    raw: &mut FileVehicle,
+    given: &mut Vec<String>,
+    err: &impl Fn(&str, String) -> InputError,
+) -> Result<Option<SixDofParts>, InputError> {
+    use crate::vehicle::{Axes, ControlLateral, ModeLateral, SixDof};
+    let Some(sd) = raw.six_dof.take() else {
+        // a longitudinal file: no lateral data anywhere
+        let needs = |path: &str| {
+            err(
+                path,
+                "a six-DOF field: add a [six_dof] section (the models are longitudinal without it)"
+                    .into(),
+            )
+        };
+        if raw.lateral.is_some() {
+            return Err(needs("lateral"));
+        }
+        for (key, x) in [
+            ("ixx", raw.mass.ixx),
+            ("izz", raw.mass.izz),
+            ("ixz", raw.mass.ixz),
+        ] {
+            if x.is_some() {
+                return Err(needs(&format!("mass.{key}")));
+            }
+        }
+        for (j, c) in raw.controls.iter().enumerate() {
+            if c.lateral.is_some() {
+                return Err(needs(&format!("controls[{j}].lateral")));
+            }
+            if c.symmetry.is_some() {
+                return Err(needs(&format!("controls[{j}].symmetry")));
+            }
+        }
+        for (i, m) in raw.modes.iter().enumerate() {
+            if m.lateral.is_some() {
+                return Err(needs(&format!("modes[{i}].lateral")));
+            }
+            if m.symmetry.is_some() {
+                return Err(needs(&format!("modes[{i}].symmetry")));
+            }
+        }
+        return Ok(None);
+    };
+    let missing6 = |path: &str| err(path, "missing (required with [six_dof])".into());
+    let Some(lat) = raw.lateral.take() else {
+        return Err(err(
+            "lateral",
+            "missing: a [six_dof] file needs the rigid lateral-directional derivatives \
+             ([lateral] with CY_beta, Cl_beta, Cl_p, Cn_beta, Cn_r, ...)"
+                .into(),
+        ));
+    };
+    let lateral = build_lateral(lat, "lateral.", given, &missing6)?;
+    let (Some(ixx), Some(izz)) = (raw.mass.ixx, raw.mass.izz) else {
+        let key = if raw.mass.ixx.is_none() { "ixx" } else { "izz" };
+        return Err(missing6(&format!("mass.{key}")));
+    };
+    let ixz = raw.mass.ixz.unwrap_or(0.0);
+    for (key, x) in [("ixx", ixx), ("izz", izz), ("ixz", ixz)] {
+        if !x.is_finite() || (key != "ixz" && x <= 0.0) {
+            return Err(err(
+                &format!("mass.{key}"),
+                format!(
+                    "expected a finite{} number, found {x}",
+                    if key == "ixz" { "" } else { " positive" }
+                ),
+            ));
+        }
+    }
+    if ixx * izz - ixz * ixz <= 0.0 {
+        return Err(err(
+            "mass.ixz",
+            format!(
+                "expected Ixx Izz - Ixz^2 > 0 (a positive-definite inertia), found {} with Ixx = {}, \
+                 Izz = {}, Ixz = {}",
+                sig(ixx * izz - ixz * ixz, 4),
+                sig(ixx, 4),
+                sig(izz, 4),
+                sig(ixz, 4)
+            ),
+        ));
+    }
+    let alpha0_deg = sd.alpha0_deg.unwrap_or(0.0);
+    if sd.axes == Axes::Stability && alpha0_deg != 0.0 {
+        return Err(err(
+            "six_dof.alpha0_deg",
+            format!(
+                "a trim angle of attack of {} deg needs axes = \"body\" (in stability axes it is 0 by definition)",
+                sig(alpha0_deg, 4)
+            ),
+        ));
+    }
+    let theta0_deg = sd.theta0_deg.unwrap_or(0.0);
+    for (key, x) in [("alpha0_deg", alpha0_deg), ("theta0_deg", theta0_deg)] {
+        if !(x.is_finite() && x.abs() < 90.0) {
+            return Err(err(
+                &format!("six_dof.{key}"),
+                format!("expected an angle in degrees within -90 to 90, found {x}"),
+            ));
+        }
+    }
+    let mut controls = Vec::with_capacity(raw.controls.len());
+    for (j, c) in raw.controls.iter_mut().enumerate() {
+        let symmetry = c.symmetry.unwrap_or_default();
+        let path = format!("controls[{j}]");
+        let lat = match c.lateral.take() {
+            Some(t) => build_control_lateral(t, &format!("{path}.lateral."), given, &missing6)?,
+            None if symmetry != crate::vehicle::Symmetry::Symmetric => {
+                return Err(err(
+                    &format!("{path}.lateral"),
+                    format!(
+                        "missing: a control declared {} needs its lateral derivatives \
+                         (`lateral = {{ CY = .., Cl = .., Cn = .. }}`)",
+                        symmetry_name(symmetry)
+                    ),
+                ))
+            }
+            None => ControlLateral::zero(),
+        };
+        controls.push((symmetry, lat));
+    }
+    let mut modes = Vec::with_capacity(raw.modes.len());
+    for (i, m) in raw.modes.iter_mut().enumerate() {
+        let lat = match m.lateral.take() {
+            Some(t) => build_mode_lateral(t, &format!("modes[{i}].lateral."), given, &missing6)?,
+            None => ModeLateral::zero(),
+        };
+        modes.push((m.symmetry, lat));
+    }
+    Ok(Some(SixDofParts {
+        six_dof: SixDof {
+            axes: sd.axes,
+            alpha0_deg,
+            theta0_deg,
+            altitude: sd.altitude,
+            heading: sd.heading,
+            ixx,
+            izz,
+            ixz,
+            lateral,
+        },
+        controls,
+        modes,
+    }))
+}
+
+fn symmetry_name(s: crate::vehicle::Symmetry) -> &'static str {
+    match s {
+        crate::vehicle::Symmetry::Symmetric => "symmetric",
+        crate::vehicle::Symmetry::Antisymmetric => "antisymmetric",
+        crate::vehicle::Symmetry::Single => "single",
+    }
+}
+
+/// The symmetry rules of a six-DOF vehicle: an antisymmetric control has
+/// no longitudinal derivatives, a symmetric one no lateral ones; a mode
+/// declared symmetric has no lateral coefficients, one declared
+/// antisymmetric no longitudinal aerodynamic ones.
+fn check_symmetry(v: &Vehicle<f64>) -> Result<(), (String, String)> {
+    use crate::vehicle::{ModeSymmetry, Symmetry};
+    let nonzero = |xs: Vec<&f64>| xs.iter().position(|x| **x != 0.0);
+    for (j, c) in v.controls.iter().enumerate() {
+        let lat = c
+            .lateral
+            .as_ref()
+            .map(|l| l.coefficients())
+            .unwrap_or_default();
+        match c.symmetry {
+            Symmetry::Antisymmetric => {
+                if let Some(k) = nonzero(c.coefficients()) {
+                    let key = names::CONTROL[k].key;
+                    return Err((
+                        format!("controls[{j}].{key}"),
+                        format!(
+                            "a control declared antisymmetric has no longitudinal derivatives: \
+                             expected 0, found {} (declare it `symmetry = \"single\"` if it is one surface)",
+                            sig(*c.coefficients()[k], 4)
+                        ),
+                    ));
+                }
+            }
+            Symmetry::Symmetric => {
+                if let Some(k) = nonzero(lat.clone()) {
+                    let key = names::CONTROL_LATERAL[k].key;
+                    return Err((
+                        format!("controls[{j}].lateral.{key}"),
+                        format!(
+                            "a symmetric control has no lateral derivatives: expected 0, found {} \
+                             (declare `symmetry = \"antisymmetric\"` or `\"single\"`)",
+                            sig(*lat[k], 4)
+                        ),
+                    ));
+                }
+            }
+            Symmetry::Single => {}
+        }
+    }
+    for (i, m) in v.modes.iter().enumerate() {
+        let lat = m
+            .lateral
+            .as_ref()
+            .map(|l| l.coefficients())
+            .unwrap_or_default();
+        match m.symmetry {
+            Some(ModeSymmetry::Symmetric) => {
+                if let Some(k) = nonzero(lat.clone()) {
+                    let key = names::MODE_LATERAL[k].key;
+                    return Err((
+                        format!("modes[{i}].lateral.{key}"),
+                        format!(
+                            "a mode declared symmetric has no lateral coefficients: expected 0, found {}",
+                            sig(*lat[k], 4)
+                        ),
+                    ));
+                }
+            }
+            Some(ModeSymmetry::Antisymmetric) => {
+                // the longitudinal aerodynamic rows: those a geometry
+                // derives (`Presence::Table`)
+                let long: Vec<(&str, &f64)> = names::MODE
+                    .iter()
+                    .zip(m.coefficients())
+                    .filter(|(c, _)| c.presence == Presence::Table)
+                    .map(|(c, x)| (c.key, x))
+                    .collect();
+                if let Some((key, x)) = long.iter().find(|(_, x)| **x != 0.0) {
+                    return Err((
+                        format!("modes[{i}].{key}"),
+                        format!(
+                            "a mode declared antisymmetric has no longitudinal aerodynamic coefficients: \
+                             expected 0, found {}",
+                            sig(**x, 4)
+                        ),
+                    ));
+                }
+            }
+            None => {}
+        }
+    }
+    Ok(())
+}
+
+pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, InputError> {
     let err = |path: &str, message: String| InputError::Field {
         file: file.into(),
         path: path.into(),
@@ -205,6 +503,15 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
         " (or a [geometry] section to derive it from)"
     };
     let mut given: Vec<String> = Vec::new();
+    let six = six_dof_parts(&mut raw, &mut given, &err)?;
+    if let Some(g) = raw.flight.gravity {
+        if !(g.is_finite() && g > 0.0) {
+            return Err(err(
+                "flight.gravity",
+                format!("expected a positive number, found {g}"),
+            ));
+        }
+    }
     let missing = |path: &str| err(path, format!("missing (required{why})"));
     let flap_controls: Vec<String> = raw
         .geometry
@@ -263,6 +570,8 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
             cm: 0.0,
             min_deg: crate::vehicle::DEFAULT_MIN_DEG,
             max_deg: crate::vehicle::DEFAULT_MAX_DEG,
+            symmetry: Default::default(),
+            lateral: six.as_ref().map(|_| crate::vehicle::ControlLateral::zero()),
         });
     }
     let n_controls = controls.len();
@@ -378,13 +687,32 @@ pub(super) fn build(file: &str, raw: FileVehicle) -> Result<Tabulated, InputErro
         flight: Flight {
             speed: raw.flight.speed,
             air,
+            gravity: raw.flight.gravity,
         },
         rigid,
         controls,
         modes,
         geometry,
         feedback,
+        six_dof: None,
     };
+    let mut v = v;
+    if let Some(parts) = six {
+        for (c, (symmetry, lat)) in v.controls.iter_mut().zip(parts.controls) {
+            c.symmetry = symmetry;
+            c.lateral = Some(lat);
+        }
+        for c in v.controls.iter_mut().filter(|c| c.lateral.is_none()) {
+            // controls defined by a flap of the geometry
+            c.lateral = Some(crate::vehicle::ControlLateral::zero());
+        }
+        for (m, (symmetry, lat)) in v.modes.iter_mut().zip(parts.modes) {
+            m.symmetry = symmetry;
+            m.lateral = Some(lat);
+        }
+        v.six_dof = Some(parts.six_dof);
+        check_symmetry(&v).map_err(|(path, message)| err(&path, message))?;
+    }
     validate(&v).map_err(|(path, message)| err(&path, message))?;
     if let Some(g) = &v.geometry {
         let shapes: Vec<_> = v.modes.iter().map(|m| m.shape.as_ref()).collect();
