@@ -8,6 +8,7 @@ pub mod quantity;
 pub mod repeated;
 pub mod residues;
 pub mod response;
+pub mod reversal;
 pub mod transfer;
 
 pub use error::AnalysisError;

@@ -148,6 +148,13 @@ pub(crate) fn compute<T: LiftFirstOrder>(
                 CrossingQuantity::FrequencyHz => freq,
             }
         }
+        Plan::RollPower { j } => crate::model::six_dof::roll_power(&lifted.vd, base.kind, *j)?,
+        Plan::Reversal(point) => {
+            if order == Order::Second {
+                return Err(no_second("reversal speeds"));
+            }
+            crate::analysis::reversal::lift_reversal(&lifted.vd, base.kind, point)?
+        }
         Plan::Ks { opts, grid, .. } => {
             if order == Order::Second {
                 return Err(no_second("the KS aggregate"));

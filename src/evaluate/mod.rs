@@ -133,7 +133,7 @@ impl Request {
         if !self
             .outputs
             .iter()
-            .any(|o| matches!(o, Output::Crossing { .. }))
+            .any(|o| matches!(o, Output::Crossing { .. } | Output::Reversal { .. }))
         {
             return None;
         }

@@ -147,6 +147,16 @@ pub const SYNTAX: &[Syntax] = &[
         meaning:
             "KS aggregate of zeta_min - zeta over a speed grid (plain `ks_damping`: the defaults)",
     },
+    Syntax {
+        pattern: "roll_power(<control>)",
+        example: "roll_power(delta_a4)",
+        meaning: "steady roll `p b / 2V` per rad of a control: `-Cl_delta / Cl_p`, both static-elastically adjusted (six-DOF)",
+    },
+    Syntax {
+        pattern: "reversal[<control>].speed",
+        example: "reversal[delta_a4].speed",
+        meaning: "the speed where the adjusted `Cl_delta` of a control crosses zero (six-DOF; needs a range)",
+    },
 ];
 
 /// [`SYNTAX`] as a Markdown table (the reference in
@@ -201,6 +211,14 @@ pub enum Output {
         quantity: CrossingQuantity,
     },
     KsDamping(KsSpec),
+    /// `roll_power(<control>)`: steady roll power (six-DOF).
+    RollPower {
+        control: String,
+    },
+    /// `reversal[<control>].speed`: control reversal speed (six-DOF).
+    Reversal {
+        control: String,
+    },
 }
 
 /// What computing an output takes, from the cheapest up: the evaluation
@@ -241,6 +259,8 @@ impl Output {
                 (CrossingKind::Divergence, false) => 12,
             },
             Output::KsDamping(_) => 13,
+            Output::RollPower { .. } => 14,
+            Output::Reversal { .. } => 15,
         };
         &SYNTAX[row]
     }
@@ -256,7 +276,9 @@ impl Output {
             Output::Matrix { .. }
             | Output::Derivative(_)
             | Output::Zero { .. }
-            | Output::DcGain { .. } => Need::FullModel,
+            | Output::DcGain { .. }
+            | Output::RollPower { .. }
+            | Output::Reversal { .. } => Need::FullModel,
             Output::Residue { .. } => Need::Eigenvectors,
             Output::Crossing { .. } | Output::KsDamping(_) => Need::Sweep,
         }
@@ -273,7 +295,7 @@ impl Output {
 
     /// True for outputs that need a speed range.
     pub fn needs_range(&self) -> bool {
-        self.need() == Need::Sweep
+        self.need() == Need::Sweep || matches!(self, Output::Reversal { .. })
     }
 
     /// Whether exact second derivatives exist for this kind of output
@@ -281,7 +303,10 @@ impl Output {
     pub fn has_hessian(&self) -> bool {
         !matches!(
             self,
-            Output::Crossing { .. } | Output::KsDamping(_) | Output::Zero { .. }
+            Output::Crossing { .. }
+                | Output::KsDamping(_)
+                | Output::Zero { .. }
+                | Output::Reversal { .. }
         )
     }
 
@@ -471,6 +496,25 @@ impl FromStr for Output {
         if text.starts_with("ks_damping") {
             return parse_ks(text);
         }
+        if let Some(args) = call(text, "roll_power") {
+            let [control] = args[..] else {
+                return Err(bad(text, "expected roll_power(<control>)"));
+            };
+            return Ok(Output::RollPower {
+                control: control.into(),
+            });
+        }
+        if let Some(rest) = text.strip_prefix("reversal[") {
+            let Some((control, q)) = rest.split_once("].") else {
+                return Err(bad(text, "expected reversal[<control>].speed"));
+            };
+            if q != "speed" || control.trim().is_empty() {
+                return Err(bad(text, "expected reversal[<control>].speed"));
+            }
+            return Ok(Output::Reversal {
+                control: control.trim().into(),
+            });
+        }
         if let Some(rest) = text.strip_prefix("flutter") {
             if rest.starts_with('.') || rest.starts_with('[') {
                 return parse_crossing(text, CrossingKind::Flutter, rest);
@@ -516,7 +560,8 @@ impl FromStr for Output {
         Err(bad(
             text,
             "expected <mode>.<quantity>, A/B/C/D[row,col], CL_/CM_<x>, residue(..), zero(..).<q>, \
-             dc_gain(..), flutter.speed, divergence.speed or ks_damping",
+             dc_gain(..), flutter.speed, divergence.speed, ks_damping, roll_power(..) or \
+             reversal[..].speed",
         ))
     }
 }
@@ -547,6 +592,8 @@ impl fmt::Display for Output {
                 quantity,
             } => write!(f, "zero({output},{input},{index}).{}", quantity.name()),
             Output::DcGain { output, input } => write!(f, "dc_gain({output},{input})"),
+            Output::RollPower { control } => write!(f, "roll_power({control})"),
+            Output::Reversal { control } => write!(f, "reversal[{control}].speed"),
             Output::Crossing {
                 kind,
                 index,

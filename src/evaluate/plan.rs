@@ -60,11 +60,19 @@ pub(crate) enum Plan {
         /// The grid speeds (file units), for the reverse pass.
         speeds: Vec<f64>,
     },
+    /// Steady roll power of control `j`.
+    RollPower {
+        j: usize,
+    },
+    /// The reversal of a control, found at the f64 design.
+    Reversal(crate::analysis::reversal::Reversal),
 }
 
 /// Shared f64 work of one evaluation.
 pub(crate) struct Base {
     pub kind: ModelKind,
+    /// The request's sweep step (file units), if it gives one.
+    pub step: Option<f64>,
     pub model: StateSpace<f64>,
     pub modal: Modal,
     pub sweep: Option<Result<FlutterSweep, AnalysisError>>,
@@ -123,6 +131,7 @@ impl Base {
             });
         Ok(Base {
             kind,
+            step,
             model,
             modal,
             sweep,
@@ -300,6 +309,29 @@ impl Base {
                     point: Box::new(point.clone()),
                     quantity: *quantity,
                 }
+            }
+            Output::RollPower { control } => {
+                let j = input_idx(control)?;
+                let rm = crate::model::six_dof::roll_moments(v, self.kind)?;
+                if rm.l_p == 0.0 {
+                    return Err(AnalysisError::Unavailable {
+                        output: name,
+                        reason: "the adjusted roll damping L_p is zero: no steady roll".into(),
+                    });
+                }
+                Plan::RollPower { j }
+            }
+            Output::Reversal { control } => {
+                let j = input_idx(control)?;
+                let r = range.ok_or_else(|| missing_range(&name))?;
+                let o = sweep_options(v, r, self.step);
+                Plan::Reversal(crate::analysis::reversal::reversal(
+                    v,
+                    self.kind,
+                    j,
+                    control,
+                    (o.from, o.to, o.step),
+                )?)
             }
             Output::KsDamping(spec) => {
                 let r = range.ok_or_else(|| missing_range(&name))?;

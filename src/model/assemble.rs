@@ -44,6 +44,8 @@ pub enum ModelError {
         cols: usize,
         expected: usize,
     },
+    #[error("{what} needs a six-DOF model: add a [six_dof] section (and [lateral]) to the aircraft file")]
+    NotSixDof { what: String },
     /// In a list, where `all` is accepted too.
     #[error("unknown model kind `{0}` (expected rigid, elastic, sea or all)")]
     UnknownKinds(String),

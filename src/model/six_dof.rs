@@ -406,3 +406,71 @@ pub fn model<T: Scalar>(veh: &Vehicle<T>, sd: &SixDof<T>, with_modes: bool) -> S
         density: veh.density(),
     }
 }
+
+/// The rolling moments of a steady roll (single degree of freedom, `beta
+/// = r = 0`), per unit of roll rate `p` (rad/s) and of each control (rad):
+/// the moment `L` itself, read from the `p` and `r` rows of the model as
+/// `L_x = Ixx A[p, x] - Ixz A[r, x]` (the rows hold `I^-1 [L; N]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RollMoments<T> {
+    /// `L_p`, per rad/s.
+    pub l_p: T,
+    /// `L_delta_j`, per rad, one per control.
+    pub l_delta: Vec<T>,
+}
+
+/// The rolling moments of [`RollMoments`] of the rigid model (`kind =
+/// Rigid`) or of the static-elastically adjusted one (`Elastic` or `Sea`:
+/// a steady roll has `etadot = etaddot = 0`, which is the SEA
+/// residualization, paper Eqs. 28-41); with `[[feedback]]` loops, closed.
+pub fn roll_moments<T: Scalar>(
+    veh: &Vehicle<T>,
+    kind: ModelKind,
+) -> Result<RollMoments<T>, super::ModelError> {
+    let Some(sd) = &veh.six_dof else {
+        return Err(super::ModelError::NotSixDof {
+            what: "a steady roll".into(),
+        });
+    };
+    let kind = match kind {
+        ModelKind::Elastic | ModelKind::Sea if veh.n_modes() > 0 => ModelKind::Sea,
+        _ => ModelKind::Rigid,
+    };
+    let m = super::assemble(veh, kind)?;
+    let lay = Layout6::new(sd, 0);
+    let (p, r) = (lay.p(), lay.r());
+    let moment = |row_p: T, row_r: T| sd.ixx.clone() * row_p - sd.ixz.clone() * row_r;
+    Ok(RollMoments {
+        l_p: moment(m.a[(p, p)].clone(), m.a[(r, p)].clone()),
+        l_delta: (0..m.b.ncols())
+            .map(|j| moment(m.b[(p, j)].clone(), m.b[(r, j)].clone()))
+            .collect(),
+    })
+}
+
+/// Steady roll power of control `j`: `p b / 2V` per rad of deflection,
+/// `-(b / 2V) L_delta / L_p` (= `-Cl_delta / Cl_p` with both rolling-moment
+/// derivatives adjusted as in [`roll_moments`]).
+pub fn roll_power<T: Scalar>(
+    veh: &Vehicle<T>,
+    kind: ModelKind,
+    j: usize,
+) -> Result<T, super::ModelError> {
+    let rm = roll_moments(veh, kind)?;
+    let b2v = veh.reference.span.clone() / (veh.flight.speed.clone() * 2.0);
+    Ok(-(b2v * rm.l_delta[j].clone()) / rm.l_p)
+}
+
+/// The adjusted rolling-moment coefficient of control `j`, `Cl_delta =
+/// L_delta / (qbar S b)` (the quantity whose zero is control reversal).
+pub fn rolling_coefficient<T: Scalar>(
+    veh: &Vehicle<T>,
+    kind: ModelKind,
+    j: usize,
+) -> Result<T, super::ModelError> {
+    let rm = roll_moments(veh, kind)?;
+    let qsb = super::dynamic_pressure(veh.density(), veh.flight.speed.clone())
+        * veh.reference.area.clone()
+        * veh.reference.span.clone();
+    Ok(rm.l_delta[j].clone() / qsb)
+}

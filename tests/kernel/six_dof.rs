@@ -227,3 +227,177 @@ fn bad_six_dof_input_names_the_field() {
         "{e}"
     );
 }
+
+/// A six-DOF aircraft with one antisymmetric torsion mode whose only
+/// coupling is the aileron's twisting of the wing (`CQ_delta`) and the
+/// rolling moment of that twist (`Cl_eta`): its static-elastic aileron
+/// effectiveness has a closed form, `Cl_delta,SEA = Cl_delta + Cl_eta qbar S
+/// b CQ_delta / (M omega^2)`, zero at `qbar* = -Cl_delta M omega^2 /
+/// (Cl_eta S b CQ_delta)`.
+fn aileron_aircraft(cq_delta: f64, cl_eta: f64) -> String {
+    format!(
+        r#"name = "aileron reversal"
+units = "us"
+[reference]
+area = 11.55
+chord = 1.312
+span = 10.0
+[mass]
+weight = 14.7
+iyy = 0.3983
+ixx = 1.9
+izz = 2.0
+[flight]
+speed = 85.3
+density = 0.0023081
+[six_dof]
+[lateral]
+CY_beta = -0.2
+Cl_beta = -0.01
+Cl_p = -0.5
+Cn_beta = 0.03
+Cn_r = -0.01
+[rigid]
+CL_alpha = 4.59
+CL_q = 4.13
+CM_alpha = -0.16
+CM_q = -1.85
+[[controls]]
+name = "delta_e"
+CL = 0.5
+CM = -0.2
+[[controls]]
+name = "delta_a"
+symmetry = "antisymmetric"
+CL = 0.0
+CM = 0.0
+lateral = {{ Cl = 0.15 }}
+[[modes]]
+name = "antisymmetric torsion"
+symmetry = "antisymmetric"
+frequency_hz = 12.0
+damping = 0.02
+generalized_mass = 0.08333333333333333
+CL_eta = 0.0
+CL_etadot = 0.0
+CM_eta = 0.0
+CM_etadot = 0.0
+CQ_alpha = 0.0
+CQ_q = 0.0
+CQ_eta = [0.0]
+CQ_etadot = [0.0]
+CQ_delta = [0.0, {cq_delta}]
+lateral = {{ Cl_eta = {cl_eta} }}
+"#
+    )
+}
+
+fn closed_form_reversal(v: &flexdyn::vehicle::Vehicle<f64>, cq_delta: f64, cl_eta: f64) -> f64 {
+    let omega = 2.0 * std::f64::consts::PI * 12.0;
+    let m = 1.0 / 12.0;
+    let (s, b) = (v.reference.area, v.reference.span);
+    let qbar = -0.15 * m * omega * omega / (cl_eta * s * b * cq_delta);
+    (2.0 * qbar / v.density()).sqrt()
+}
+
+/// Roll power is `-Cl_delta / Cl_p` of the file in the rigid model and of
+/// the closed-form adjusted `Cl_delta` in the elastic and SEA models
+/// (1e-12 relative: the same arithmetic in another order).
+#[test]
+fn roll_power_is_the_adjusted_rolling_moment_over_roll_damping() {
+    let (cq, cl) = (0.05, -0.5);
+    let ac = flexdyn::Aircraft::parse("x.toml", &aileron_aircraft(cq, cl), Some(FileFormat::Toml))
+        .expect("aircraft");
+    let v = ac.vehicle();
+    let qbar = 0.5 * v.density() * v.flight.speed * v.flight.speed;
+    let omega = 2.0 * std::f64::consts::PI * 12.0;
+    let adjusted =
+        0.15 + cl * qbar * v.reference.area * v.reference.span * cq / (omega * omega / 12.0);
+    for (model, cl_delta) in [("rigid", 0.15), ("elastic", adjusted), ("sea", adjusted)] {
+        let out = ac
+            .evaluate(&flexdyn::Query::new(["roll_power(delta_a)"]).model(model))
+            .expect("evaluate");
+        let got = out.values().expect("value")[0].value;
+        let want = -cl_delta / -0.5;
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{model}: {got} vs {want}"
+        );
+    }
+    // a longitudinal file has no roll power: a typed error
+    let long = flexdyn::Aircraft::load(root("studies/maewing1.toml")).expect("maewing1");
+    let e = long
+        .evaluate(&flexdyn::Query::new(["roll_power(delta_1)"]))
+        .expect("call")
+        .value(0)
+        .expect_err("no six-DOF");
+    assert!(e.to_string().contains("[six_dof]"), "{e}");
+}
+
+/// Control reversal: found where the closed form puts it (1e-9 relative:
+/// Newton converged to 1e-12), with an exact gradient (central differences
+/// of the reversal speed, 1e-6 relative); when the twist helps the
+/// aileron there is no reversal, and the error says so.
+#[test]
+fn reversal_speed_has_both_outcomes_and_an_exact_gradient() {
+    let (cq, cl) = (0.05, -0.5);
+    let ac = flexdyn::Aircraft::parse("x.toml", &aileron_aircraft(cq, cl), Some(FileFormat::Toml))
+        .expect("aircraft");
+    let want = closed_form_reversal(ac.vehicle(), cq, cl);
+    assert!((50.0..300.0).contains(&want), "{want}");
+    let wrt = [
+        "modes[0].frequency_hz",
+        "controls[1].lateral.Cl",
+        "modes[0].lateral.Cl_eta",
+    ];
+    let q = flexdyn::Query::new(["reversal[delta_a].speed"])
+        .wrt(wrt)
+        .range("50fps..300fps")
+        .step("1fps");
+    let out = ac.evaluate(&q).expect("evaluate");
+    let r = out.values().expect("reversal")[0].clone();
+    assert!(
+        (r.value - want).abs() <= 1e-9 * want,
+        "{} vs {want}",
+        r.value
+    );
+    for (k, p) in wrt.iter().enumerate() {
+        let x0 = ac.vehicle().param(p).expect("parameter");
+        let h = 1e-5 * x0.abs();
+        let at = |x: f64| {
+            let mut b = ac.clone();
+            b.set(p, x).expect("set");
+            b.evaluate(
+                &flexdyn::Query::new(["reversal[delta_a].speed"])
+                    .range("50fps..300fps")
+                    .step("1fps"),
+            )
+            .expect("evaluate")
+            .values()
+            .expect("value")[0]
+                .value
+        };
+        let fd = (at(x0 + h) - at(x0 - h)) / (2.0 * h);
+        assert!(
+            (r.gradient[k] - fd).abs() <= 1e-6 * fd.abs(),
+            "d reversal / d {p}: exact {}, central difference {fd}",
+            r.gradient[k]
+        );
+    }
+    // the twist adds to the aileron's moment: no reversal at any speed
+    let helps = flexdyn::Aircraft::parse(
+        "x.toml",
+        &aileron_aircraft(-0.05, cl),
+        Some(FileFormat::Toml),
+    )
+    .expect("aircraft");
+    let e = helps
+        .evaluate(&flexdyn::Query::new(["reversal[delta_a].speed"]).range("50fps..300fps"))
+        .expect("call")
+        .value(0)
+        .expect_err("no reversal");
+    assert!(
+        e.kind == "unavailable" && e.message.contains("no control reversal"),
+        "{e}"
+    );
+}

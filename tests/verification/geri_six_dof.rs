@@ -247,3 +247,43 @@ fn six_dof_gradients_match_finite_differences() {
         }
     }
 }
+
+/// The first destabilizing crossing of Geri's six-DOF elastic model from
+/// 15 to 40 m/s is body-freedom flutter on the first flexible branch, where
+/// Schmidt's model has it (60.21 kt = 30.97 m/s, 5.34 Hz: within 0.5 % in
+/// speed and 1 % in frequency, his figures being rounded to 4 digits and
+/// his sweep's own resolution), and the altitude state adds no crossing.
+#[test]
+fn geri_six_dof_first_crossing_is_body_freedom_flutter() {
+    use flexdyn::analysis::flutter::{flutter, Direction, PointKind, SweepOptions};
+    let ac = geri6();
+    let mps = 1.0 / 0.3048;
+    let sweep = flutter(
+        ac.vehicle(),
+        ModelKind::Elastic,
+        &SweepOptions::new(15.0 * mps, 40.0 * mps, 0.1 * mps),
+        &mut |_, _| {},
+    )
+    .expect("sweep");
+    let mut destabilizing: Vec<_> = sweep
+        .points
+        .iter()
+        .filter(|p| p.direction == Direction::Destabilizing)
+        .collect();
+    destabilizing.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+    let first = destabilizing.first().expect("a destabilizing crossing");
+    assert_eq!(first.kind, PointKind::Flutter, "{first:?}");
+    assert_eq!(first.branch, "aeroelastic_1");
+    let speed = first.speed / mps;
+    assert!((speed - 30.97).abs() <= 0.005 * 30.97, "{speed} m/s");
+    assert!(
+        (first.frequency_hz - 5.34).abs() <= 0.01 * 5.34,
+        "{} Hz",
+        first.frequency_hz
+    );
+    assert!(
+        sweep.points.iter().all(|p| p.branch != "altitude"),
+        "{:?}",
+        sweep.points
+    );
+}
