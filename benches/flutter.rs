@@ -67,5 +67,25 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(flutter_benches, benches);
+/// Geri six-DOF (20 states in the sweep: the altitude integrator is
+/// left out), 15-40 m/s in 1001 speeds.
+fn six_dof(c: &mut Criterion) {
+    let v = flexdyn::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/geri_6dof.toml"
+    ))
+    .expect("Geri six-DOF loads");
+    let mps = 1.0 / 0.3048;
+    let opts = SweepOptions::new(15.0 * mps, 40.0 * mps, 0.025 * mps); // 1001 speeds
+    c.bench_function(
+        "geri six-DOF sweep 15-40 m/s, 1001 speeds, tracking + crossings",
+        |b| {
+            b.iter(|| {
+                flutter(black_box(&v), ModelKind::Elastic, &opts, &mut |_, _| {}).expect("sweep")
+            })
+        },
+    );
+}
+
+criterion_group!(flutter_benches, benches, six_dof);
 criterion_main!(flutter_benches);

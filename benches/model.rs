@@ -1,5 +1,6 @@
 //! Assemble + eigen-decompose the mAEWing2 fully elastic model (10 states);
-//! its exact Jacobian against one analysis and against finite differences.
+//! its exact Jacobian against one analysis and against finite differences;
+//! Geri's six-DOF model (21 states).
 //! Run: `cargo bench --bench model`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexdyn::analysis::modes;
@@ -154,5 +155,31 @@ fn bench(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, bench);
+/// Geri's six-DOF model (21 states, Schmidt's set): one full analysis of
+/// the three models, and the elastic one alone.
+fn six_dof(c: &mut Criterion) {
+    let v = flexdyn::load("studies/geri_6dof.toml").expect("Geri six-DOF file");
+    c.bench_function(
+        "geri six-DOF elastic (21 states): assemble + eigen + identify",
+        |b| {
+            b.iter(|| {
+                let m = assemble(black_box(&v), ModelKind::Elastic).expect("model");
+                modes(&m).expect("eigen")
+            })
+        },
+    );
+    c.bench_function(
+        "geri six-DOF full analysis: rigid + elastic + SEA (assemble, eigen, identify)",
+        |b| {
+            b.iter(|| {
+                [ModelKind::Rigid, ModelKind::Elastic, ModelKind::Sea].map(|k| {
+                    let m = assemble(black_box(&v), k).expect("model");
+                    modes(&m).expect("eigen")
+                })
+            })
+        },
+    );
+}
+
+criterion_group!(benches, bench, six_dof);
 criterion_main!(benches);

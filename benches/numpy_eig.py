@@ -39,6 +39,17 @@ def main(path, out=None):
         lambda: [np.linalg.eig(a) for a in mats.values()], 2000))
     print("maewing2: rigid + elastic + SEA eig + inv: %.1f us" % median_us(
         lambda: [np.linalg.inv(np.linalg.eig(a)[1]) for a in mats.values()], 2000))
+    if "geri_6dof" in doc:
+        g = {k: np.array(v) for k, v in doc["geri_6dof"].items()}
+        print("geri six-DOF: rigid + elastic + SEA eig: %.1f us" % median_us(
+            lambda: [np.linalg.eig(a) for a in g.values()], 1000))
+        print("geri six-DOF: elastic (21 states) eig: %.1f us" % median_us(
+            lambda: np.linalg.eig(g["elastic"]), 2000))
+        sweep = [np.array(a) for a in doc["geri_6dof_sweep"]]
+        print("geri six-DOF: 1001 sweep matrices (20 states), eigvals only: %.2f ms" % (
+            median_us(lambda: [np.linalg.eigvals(a) for a in sweep], 3) / 1e3))
+        print("geri six-DOF: 1001 sweep matrices (20 states), eig: %.2f ms" % (
+            median_us(lambda: [np.linalg.eig(a) for a in sweep], 3) / 1e3))
     for modes, rows in doc["random_elastic"].items():
         a = np.array(rows)
         n = a.shape[0]

@@ -63,6 +63,10 @@ pub struct Pole {
     /// groups (`analysis::repeated`). Left out of JSON when false.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub repeated: bool,
+    /// Six-DOF models: the symmetry of an aeroelastic mode
+    /// ([`label_symmetry`]). Left out of JSON when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub symmetry: Option<Symmetry>,
     /// Participation of every state group, largest first.
     pub participation: Vec<Participation>,
     /// Index of this eigenvalue in [`Modal::eigen`].
@@ -79,6 +83,94 @@ impl Pole {
         match self.kind {
             PoleKind::Oscillatory => format!("[{:.2}, {:.3}]", self.wn, self.zeta),
             PoleKind::Real => format!("({:.3})", self.re),
+        }
+    }
+}
+
+/// The symmetry of an elastic mode about the aircraft's plane of symmetry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Symmetry {
+    Symmetric,
+    Antisymmetric,
+    /// Both parts (a mode shape with both, or coefficients of both kinds).
+    Mixed,
+}
+
+/// The symmetry of mode `i` of a vehicle: as declared (`symmetry` in the
+/// file); else from a whole-span mode shape, by the share of its
+/// antisymmetric part `(f(y) - f(-y)) / 2` in the squared plunge and twist
+/// (below 10 %: symmetric, above 90 %: antisymmetric, else mixed; Geri's
+/// FEM modes 7-12 measure 2, 94, 17, 99, 54 and 4 %); else from its
+/// coefficients (no lateral one non-zero: symmetric; no longitudinal
+/// aerodynamic one: antisymmetric).
+pub fn mode_symmetry(veh: &crate::vehicle::Vehicle<f64>, i: usize) -> Symmetry {
+    use crate::vehicle::ModeSymmetry;
+    let m = &veh.modes[i];
+    match m.symmetry {
+        Some(ModeSymmetry::Symmetric) => return Symmetry::Symmetric,
+        Some(ModeSymmetry::Antisymmetric) => return Symmetry::Antisymmetric,
+        None => {}
+    }
+    if let Some(sh) = m
+        .shape
+        .as_ref()
+        .filter(|sh| sh.y.first().is_some_and(|y| *y < 0.0))
+    {
+        let (mut even, mut odd) = (0.0, 0.0);
+        for f in [&sh.plunge, &sh.twist] {
+            for (k, &y) in sh.y.iter().enumerate() {
+                let mirrored = crate::vehicle::geometry::interpolate(&sh.y, f, &-y);
+                even += (0.5 * (f[k] + mirrored)).powi(2);
+                odd += (0.5 * (f[k] - mirrored)).powi(2);
+            }
+        }
+        let share = odd / (even + odd).max(f64::MIN_POSITIVE);
+        return if share < 0.1 {
+            Symmetry::Symmetric
+        } else if share > 0.9 {
+            Symmetry::Antisymmetric
+        } else {
+            Symmetry::Mixed
+        };
+    }
+    let lateral = m
+        .lateral
+        .as_ref()
+        .is_some_and(|l| l.coefficients().iter().any(|x| **x != 0.0));
+    let longitudinal = [
+        m.cl_eta,
+        m.cl_etadot,
+        m.cm_eta,
+        m.cm_etadot,
+        m.cq_alpha,
+        m.cq_q,
+    ]
+    .iter()
+    .any(|x| *x != 0.0);
+    match (longitudinal, lateral) {
+        (_, false) => Symmetry::Symmetric,
+        (false, true) => Symmetry::Antisymmetric,
+        (true, true) => Symmetry::Mixed,
+    }
+}
+
+/// Set the `symmetry` of the aeroelastic poles of a six-DOF vehicle's
+/// model ([`mode_symmetry`]; `aeroelastic_k`, `aeroelastic_k_a`, ... are
+/// mode `k`). A longitudinal vehicle's poles are left without one.
+pub fn label_symmetry(poles: &mut [Pole], veh: &crate::vehicle::Vehicle<f64>) {
+    if veh.six_dof.is_none() {
+        return;
+    }
+    for p in poles {
+        let Some(rest) = p.mode.strip_prefix("aeroelastic_") else {
+            continue;
+        };
+        let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        if let Ok(k) = digits.parse::<usize>() {
+            if (1..=veh.n_modes()).contains(&k) {
+                p.symmetry = Some(mode_symmetry(veh, k - 1));
+            }
         }
     }
 }
@@ -376,6 +468,7 @@ pub fn identify(e: &Eigen, states: &[String]) -> Vec<Pole> {
                 },
                 confidence: part(r)[g],
                 repeated: repeated.contains(&i),
+                symmetry: None,
                 participation,
                 index: i,
             };

@@ -148,7 +148,8 @@ pub fn analyze_models(
             }
             Err(e) => return Err(e.into()),
         };
-        let modal = modes(&m)?;
+        let mut modal = modes(&m)?;
+        crate::analysis::modes::label_symmetry(&mut modal.poles, &veh);
         let derivatives = (kind != ModelKind::Elastic)
             .then(|| DerivativesDoc::new(v, &sea_derivatives(&veh, &m)));
         models.push(ModelDoc {

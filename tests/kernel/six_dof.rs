@@ -401,3 +401,51 @@ fn reversal_speed_has_both_outcomes_and_an_exact_gradient() {
         "{e}"
     );
 }
+
+/// Aeroelastic poles of a six-DOF model carry the symmetry of their mode:
+/// Geri's whole-span FEM shapes give symmetric, antisymmetric and mixed
+/// modes by the share of their antisymmetric part (2, 94, 17, 99, 54 and
+/// 4 %, computed independently from the file's shapes); a declared
+/// symmetry wins; a longitudinal model's poles have none.
+#[test]
+fn aeroelastic_poles_carry_their_mode_symmetry() {
+    use flexdyn::analysis::modes::{label_symmetry, modes, Symmetry};
+    let geri = flexdyn::load(root("studies/geri_6dof.toml")).expect("Geri");
+    let m = assemble(&geri, ModelKind::Elastic).expect("model");
+    let mut modal = modes(&m).expect("modes");
+    label_symmetry(&mut modal.poles, &geri);
+    let expected = [
+        Symmetry::Symmetric,
+        Symmetry::Antisymmetric,
+        Symmetry::Mixed,
+        Symmetry::Antisymmetric,
+        Symmetry::Mixed,
+        Symmetry::Symmetric,
+    ];
+    for (k, want) in expected.iter().enumerate() {
+        let p = modal
+            .pole(&format!("aeroelastic_{}", k + 1))
+            .expect("an aeroelastic pole");
+        assert_eq!(p.symmetry, Some(*want), "aeroelastic_{}", k + 1);
+    }
+    assert!(modal
+        .pole("dutch_roll")
+        .expect("dutch roll")
+        .symmetry
+        .is_none());
+    // declared: the aileron aircraft's torsion mode (no shape)
+    let v = parse(&aileron_aircraft(0.05, -0.5)).expect("aircraft");
+    let m = assemble(&v, ModelKind::Elastic).expect("model");
+    let mut modal = modes(&m).expect("modes");
+    label_symmetry(&mut modal.poles, &v);
+    assert_eq!(
+        modal.pole("aeroelastic_1").expect("pole").symmetry,
+        Some(Symmetry::Antisymmetric)
+    );
+    // longitudinal: none, so its JSON is unchanged
+    let long = parse(&maewing1_text()).expect("maewing1");
+    let m = assemble(&long, ModelKind::Elastic).expect("model");
+    let mut modal = modes(&m).expect("modes");
+    label_symmetry(&mut modal.poles, &long);
+    assert!(modal.poles.iter().all(|p| p.symmetry.is_none()));
+}
