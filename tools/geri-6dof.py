@@ -86,6 +86,12 @@ CM_q = {g(c['Cm_q'])}
 CD_0 = 0.0   # none in [SD]
 CD_alpha = {g(-c['CX_alpha'])}
 CD_q = {g(-c['CX_q'])}
+
+[gust]   # [SD CZ_gust, CX_gust, Cm_gust, CY_gust, Cl_gust, Cn_gust] per ft/s, times V: per rad of gust angle
+CL = {g(-c['CZ_gust'] * a['V'])}
+CD = {g(-c['CX_gust'] * a['V'])}   # -(CX_alpha + C_Ltrim): the rotation of the trim lift
+CM = {g(c['Cm_gust'] * a['V'])}
+lateral = {{ CY = {g(c['CY_gust'] * a['V'])}, Cl = {g(c['Cl_gust'] * a['V'])}, Cn = {g(c['Cn_gust'] * a['V'])} }}
 """)
 pairs = ["L1-R1 body flap", "L2-R2 wing flap", "L3-R3 wing flap", "L4-R4 wing flap (outboard)"]
 for k in range(4):
@@ -131,6 +137,7 @@ CQ_q = {g(c['CQ_q'][i])}
 CQ_eta = {arr(c['CQ_eta_i'][i])}
 CQ_etadot = {arr(c['CQ_etadot_i'][i])}
 CQ_delta = {arr(cqd)}
+CQ_gust = {g(c['CQ_Li_gust'][i] * a['V'])}   # [SD CQ_Li_gust] times V
 # [SD] CY_eta_i, CY_etadt_i, Cl_eta_i, Cl_etadt_i, Cn_eta_i, Cn_etadt_i, CQ_beta, CQ_p, CQ_r
 lateral = {{ CY_eta = {g(c['CY_eta_i'][i])}, CY_etadot = {g(c['CY_etadt_i'][i])}, Cl_eta = {g(c['Cl_eta_i'][i])}, Cl_etadot = {g(c['Cl_etadt_i'][i])}, Cn_eta = {g(c['Cn_eta_i'][i])}, Cn_etadot = {g(c['Cn_etadt_i'][i])}, CQ_beta = {g(c['CQ_beta'][i])}, CQ_p = {g(c['CQ_p'][i])}, CQ_r = {g(c['CQ_r'][i])} }}
 # [SM] mode shape (full span; pitch slope at the centerline from its twist)

@@ -240,7 +240,8 @@ pub enum Command {
 pub struct ResponseArgs {
     /// Aircraft file (TOML or JSON).
     pub file: PathBuf,
-    /// Control input, e.g. `delta_3` (not needed with --input-csv).
+    /// Control input, e.g. `delta_3`, or the vertical gust `w_gust` (not
+    /// needed with --input-csv).
     #[arg(long)]
     pub input: Option<String>,
     /// Outputs, comma-separated (e.g. `q_cb,q`).
@@ -255,6 +256,11 @@ pub struct ResponseArgs {
     /// Deflection in radians.
     #[arg(long, allow_hyphen_values = true)]
     pub deflection_rad: Option<f64>,
+    /// Gust velocity of a `--input w_gust` step or impulse, positive
+    /// upward: in the file's speed unit, or with a unit (`3ft/s`, `1m/s`,
+    /// `2kt`); default 1 in the file's speed unit.
+    #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["deflection_deg", "deflection_rad"])]
+    pub gust: Option<String>,
     /// End time (s); default 5, or the last time of --input-csv.
     #[arg(long)]
     pub t_end: Option<f64>,

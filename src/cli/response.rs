@@ -14,6 +14,7 @@ pub fn response(args: ResponseArgs) -> Result<(), Error> {
         models,
         deflection_deg,
         deflection_rad,
+        gust,
         t_end,
         dt,
         kind,
@@ -60,11 +61,26 @@ pub fn response(args: ResponseArgs) -> Result<(), Error> {
             ))
         }
     };
-    let (deflection, deflection_unit) = match (deflection_deg, deflection_rad) {
-        (_, Some(r)) => (r, "rad"),
-        (Some(d), None) => (d, "deg"),
-        (None, None) => (-1.0, "deg"),
-    };
+    let gust_input = input == crate::model::gust::GUST_INPUT;
+    let (deflection, deflection_unit) =
+        match (gust_input, gust, deflection_deg, deflection_rad) {
+            (true, Some(g), _, _) => (
+                study::speed_unit::parse_gust("--gust", &g, &v)?,
+                v.units.speed(),
+            ),
+            (true, None, None, None) => (1.0, v.units.speed()),
+            (true, None, _, _) => {
+                return Err(Error::usage(
+                    "--deflection-deg/--deflection-rad: the gust input w_gust takes --gust <speed>",
+                ))
+            }
+            (false, Some(_), _, _) => return Err(Error::usage(
+                "--gust: a gust velocity is for --input w_gust (a control takes --deflection-deg)",
+            )),
+            (false, None, _, Some(r)) => (r, "rad"),
+            (false, None, Some(d), None) => (d, "deg"),
+            (false, None, None, None) => (-1.0, "deg"),
+        };
     if !deflection.is_finite() {
         return Err(Error::usage("--deflection: expected a finite number"));
     }

@@ -91,9 +91,8 @@ pub fn local_bars_io(
     open: &StateSpace<f64>,
     g: &Cotangent,
 ) -> Result<LocalBars, ModelError> {
-    let mut bars = super::adjoint::local_bars(veh, &g.a)?;
-    let (ns, nc) = open.b.shape();
-    if g.b.shape() != (ns, nc) || g.c.shape() != open.c.shape() {
+    let (ns, nu) = open.b.shape();
+    if g.b.shape() != (ns, nu) || g.c.shape() != open.c.shape() || nu != veh.n_controls() + 1 {
         return Err(ModelError::CotangentShape {
             rows: g.b.nrows(),
             cols: g.b.ncols(),
@@ -103,6 +102,26 @@ pub fn local_bars_io(
     let d = super::assemble::dims(veh);
     let mv = d.m * d.v;
     let gb = &g.b;
+    // the controls' columns; the gust column (last, model::gust) is the
+    // alpha column of A over V by default: its cotangent joins G_A's
+    // (outside the kinematic rows theta and eta, which are 0); the file's
+    // [gust] coefficients are not local (forward blocks) but its modal rows
+    // hold Xi = qSc / M_i (below)
+    let nc = veh.n_controls();
+    let n_rows_modes = (ns - StateLayout::RIGID) / 2;
+    let mut bars = if veh.gust.is_none() {
+        let mut ga = g.a.clone();
+        let kinematic = |r: usize| {
+            r == StateLayout::THETA
+                || (StateLayout::RIGID..StateLayout::RIGID + n_rows_modes).contains(&r)
+        };
+        for r in (0..ns).filter(|r| !kinematic(*r)) {
+            ga[(r, StateLayout::ALPHA)] += gb[(r, nc)] / d.v;
+        }
+        super::adjoint::local_bars(veh, &ga)?
+    } else {
+        super::adjoint::local_bars(veh, &g.a)?
+    };
     // rigid_b: b[0,j] = -qS CD / m, b[1,j] = -qS CL / (m V), b[3,j] = qSc CM / Iyy
     let controls = (0..nc)
         .map(|j| {
@@ -128,6 +147,9 @@ pub fn local_bars_io(
         for j in 0..nc {
             cq_delta[i][j] = gb[(r, j)] * xi;
             xi_bar += gb[(r, j)] * mode.cq_delta[j];
+        }
+        if veh.gust.is_some() {
+            xi_bar += gb[(r, nc)] * mode.cq_gust / d.v;
         }
         if let Some(b) = bars.modes.get_mut(i) {
             b.generalized_mass += xi_bar * (-xi / mode.generalized_mass);

@@ -143,11 +143,12 @@ pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
         return super::six_dof::model(veh, sd, false);
     }
     let d = dims(veh);
-    let nc = veh.n_controls();
+    let nu = veh.n_controls() + 1;
     let mut a = DMatrix::<T>::zeros(4, 4);
-    let mut b = DMatrix::<T>::zeros(4, nc);
+    let mut b = DMatrix::<T>::zeros(4, nu);
     rigid_a(veh, &d, &mut a);
     rigid_b(veh, &d, &mut b);
+    super::gust::fill_column(veh, &d, &a, &mut b);
     let mut outputs: Vec<String> = state_names(0);
     let mut c = DMatrix::<T>::identity(4, 4);
     if has_slopes(veh) {
@@ -163,10 +164,10 @@ pub fn rigid<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
         kind: ModelKind::Rigid,
         a,
         b,
-        d: DMatrix::zeros(ny, nc),
+        d: DMatrix::zeros(ny, nu),
         c,
         states: state_names(0),
-        inputs: veh.controls.iter().map(|c| c.name.clone()).collect(),
+        inputs: super::gust::input_names(veh),
         outputs,
         speed: d.v.clone(),
         density: veh.density(),
@@ -208,12 +209,13 @@ pub(super) fn elastic_a<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
 }
 
 /// B of the fully elastic model (Sec. III.B.1): rigid rows and the modal
-/// forces `Xi_i,delta_j / M_i`.
-pub(super) fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
+/// forces `Xi_i,delta_j / M_i`, one column per control, and the gust
+/// column of `a` ([`super::gust`]) last.
+pub(super) fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>, a: &DMatrix<T>) -> DMatrix<T> {
     let n = veh.n_modes();
     let nc = veh.n_controls();
     let layout = StateLayout::new(n);
-    let mut b = DMatrix::<T>::zeros(layout.len(), nc);
+    let mut b = DMatrix::<T>::zeros(layout.len(), nc + 1);
     rigid_b(veh, d, &mut b);
     for (i, mode) in veh.modes.iter().enumerate() {
         let xi = d.qsc.clone() / mode.generalized_mass.clone();
@@ -221,6 +223,7 @@ pub(super) fn elastic_b<T: Scalar>(veh: &Vehicle<T>, d: &Dim<T>) -> DMatrix<T> {
             b[(layout.etadot(i), j)] = xi.clone() * mode.cq_delta[j].clone();
         }
     }
+    super::gust::fill_column(veh, d, a, &mut b);
     b
 }
 
@@ -278,19 +281,18 @@ pub fn elastic<T: Scalar>(veh: &Vehicle<T>) -> StateSpace<T> {
         return super::six_dof::model(veh, sd, true);
     }
     let d = dims(veh);
-    let nc = veh.n_controls();
     let a = elastic_a(veh, &d);
-    let b = elastic_b(veh, &d);
+    let b = elastic_b(veh, &d, &a);
     let (c, outputs) = elastic_outputs(veh);
     let ny = c.nrows();
     StateSpace {
         kind: ModelKind::Elastic,
+        d: DMatrix::zeros(ny, b.ncols()),
         a,
         b,
         c,
-        d: DMatrix::zeros(ny, nc),
         states: state_names(veh.n_modes()),
-        inputs: veh.controls.iter().map(|c| c.name.clone()).collect(),
+        inputs: super::gust::input_names(veh),
         outputs,
         speed: d.v.clone(),
         density: veh.density(),

@@ -68,7 +68,8 @@ pub fn sea_derivatives<T: Scalar>(veh: &Vehicle<T>, model: &StateSpace<T>) -> No
     let mv = veh.mass() * v;
     let iyy = veh.mass.iyy.clone();
     let (a, b) = (&model.a, &model.b);
-    let nc = b.ncols();
+    // the controls' columns (the gust column is last)
+    let nc = veh.n_controls();
     // The entries of the alpha-state rows (a six-DOF model in body axes has
     // the state w = V alpha and the kinematic term U0 in A[w, q]:
     // docs/six-dof.md).

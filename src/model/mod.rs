@@ -4,7 +4,8 @@
 //!
 //! States, in the paper's order (Eq. 24): `u` (speed unit), `alpha`, `theta`
 //! (rad), `q` (rad/s), then `eta_1..n`, `etadot_1..n`. Inputs: one per
-//! control, per rad of deflection. Outputs: `u`, `alpha`, `theta`, `q`; when
+//! control, per rad of deflection, then the vertical gust `w_gust` (file
+//! speed unit, [`gust`]). Outputs: `u`, `alpha`, `theta`, `q`; when
 //! every mode has a `pitch_slope`, the centerbody pitch rate `q_cb` (Eq. 48)
 //! and attitude `theta_cb`; for the elastic and SEA models `eta_i`; for the
 //! elastic model each elastic contribution `q_cb_elastic_i` (Figure 15).
@@ -14,6 +15,7 @@ pub mod adjoint_io;
 pub mod assemble;
 pub mod derivatives;
 pub mod feedback;
+pub mod gust;
 pub mod six_dof;
 
 pub use assemble::{
@@ -68,7 +70,7 @@ impl StateLayout {
 /// modal coordinates and anything else.
 pub fn signal_unit(name: &str, speed: &str, length: &str) -> Option<String> {
     match name {
-        "u" | "w" => Some(speed.to_string()),
+        "u" | "w" | gust::GUST_INPUT => Some(speed.to_string()),
         "h" => Some(length.to_string()),
         "alpha" | "theta" | "theta_cb" | "beta" | "phi" | "psi" => Some("rad".into()),
         "q" | "p" | "r" => Some("rad/s".into()),

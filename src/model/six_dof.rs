@@ -154,20 +154,23 @@ fn matrices<T: Scalar>(
     with_modes: bool,
 ) -> (DMatrix<T>, DMatrix<T>, Layout6) {
     let n = if with_modes { veh.n_modes() } else { 0 };
-    let nc = veh.n_controls();
+    // the controls, then the gust input
+    let nc = veh.n_controls() + 1;
     let lay = Layout6::new(sd, n);
     let ns = lay.len();
-    // The longitudinal model's A and B (alpha state), embedded.
+    // The longitudinal model's A and B (alpha state, gust column of its
+    // alpha column), embedded: in body axes the w column of the six-DOF A,
+    // without the kinematic h row.
     let (a_long, b_long) = if with_modes {
-        (
-            super::assemble::elastic_a(veh, d),
-            super::assemble::elastic_b(veh, d),
-        )
+        let a = super::assemble::elastic_a(veh, d);
+        let b = super::assemble::elastic_b(veh, d, &a);
+        (a, b)
     } else {
         let mut a = DMatrix::<T>::zeros(4, 4);
         let mut b = DMatrix::<T>::zeros(4, nc);
         super::assemble::rigid_a(veh, d, &mut a);
         super::assemble::rigid_b(veh, d, &mut b);
+        super::gust::fill_column(veh, d, &a, &mut b);
         (a, b)
     };
     // longitudinal index -> six-DOF index
@@ -315,6 +318,14 @@ fn lateral_rows<T: Scalar>(
             a[(ed, r)] = xi * ml.cq_r.clone() * d.rate.clone();
         }
     }
+    if let Some(cl) = veh.gust.as_ref().and_then(|g| g.lateral.as_ref()) {
+        // the file's gust column, per unit w_gust (per rad of gust angle / V)
+        let j = veh.n_controls();
+        b[(beta, j)] = ys.clone() * cl.cy.clone() / (v.clone() * v.clone());
+        let (lp, nr) = moments(cl.croll.clone(), cl.cn.clone());
+        b[(p, j)] = lp / v.clone();
+        b[(r, j)] = nr / v.clone();
+    }
     for (j, c) in veh.controls.iter().enumerate() {
         if let Some(cl) = &c.lateral {
             b[(beta, j)] = ys.clone() * cl.cy.clone() / v.clone();
@@ -398,9 +409,9 @@ pub fn model<T: Scalar>(veh: &Vehicle<T>, sd: &SixDof<T>, with_modes: bool) -> S
         a,
         b,
         c,
-        d: DMatrix::zeros(ny, veh.n_controls()),
+        d: DMatrix::zeros(ny, veh.n_controls() + 1),
         states: lay.names(sd.axes),
-        inputs: veh.controls.iter().map(|c| c.name.clone()).collect(),
+        inputs: super::gust::input_names(veh),
         outputs,
         speed: d.v.clone(),
         density: veh.density(),
@@ -442,7 +453,7 @@ pub fn roll_moments<T: Scalar>(
     let moment = |row_p: T, row_r: T| sd.ixx.clone() * row_p - sd.ixz.clone() * row_r;
     Ok(RollMoments {
         l_p: moment(m.a[(p, p)].clone(), m.a[(r, p)].clone()),
-        l_delta: (0..m.b.ncols())
+        l_delta: (0..veh.n_controls())
             .map(|j| moment(m.b[(p, j)].clone(), m.b[(r, j)].clone()))
             .collect(),
     })

@@ -106,7 +106,7 @@ impl ExportDoc {
                 .map(|n| Named {
                     name: n.clone(),
                     unit: if input {
-                        "rad".into()
+                        crate::model::gust::input_unit(n, su)
                     } else {
                         unit_of(n, su, v.units.length())
                     },

@@ -312,10 +312,22 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
         None => v.clone(),
     };
     // a control deflection beyond +-90 deg is not a deflection (the linear
-    // model is meant for a few degrees); it also keeps responses finite
+    // model is meant for a few degrees), nor a gust faster than the flight
+    // speed a gust; it also keeps responses finite
     let max_rad = std::f64::consts::FRAC_PI_2;
+    let max_gust = veh.flight.speed.abs();
     let a = spec.amplitude_rad().abs();
-    if a.is_nan() || a > max_rad {
+    let gust = spec.input == crate::model::gust::GUST_INPUT && spec.history.is_none();
+    if gust && (a.is_nan() || a > max_gust) {
+        return Err(crate::study::invalid(format!(
+            "gust {} {}: expected a finite gust velocity within +-{} {} (the flight speed)",
+            crate::fmt::sig(spec.deflection, 4),
+            spec.deflection_unit,
+            crate::fmt::sig(max_gust, 4),
+            v.units.speed()
+        )));
+    }
+    if !gust && (a.is_nan() || a > max_rad) {
         return Err(crate::study::invalid(format!(
             "deflection {} {}: expected a finite deflection within +-90 deg (+-1.571 rad)",
             crate::fmt::sig(spec.deflection, 4),
@@ -323,15 +335,23 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
         )));
     }
     if let Some(h) = &spec.history {
+        let bound = |k: usize| match h.columns[k] == crate::model::gust::GUST_INPUT {
+            true => max_gust,
+            false => max_rad,
+        };
         if let Some((t, _)) = h
             .rows
             .iter()
-            .find(|(_, u)| u.iter().any(|x| x.abs() > max_rad))
+            .find(|(_, u)| u.iter().enumerate().any(|(k, x)| x.abs() > bound(k)))
         {
             return Err(crate::study::invalid(format!(
-                "{}: the input at t = {} s exceeds +-90 deg (+-1.571 rad; values are in rad)",
+                "{}: the input at t = {} s exceeds +-90 deg (+-1.571 rad; deflections are in rad) \
+                 or, for {}, the flight speed {} {}",
                 h.file,
-                crate::fmt::sig(*t, 6)
+                crate::fmt::sig(*t, 6),
+                crate::model::gust::GUST_INPUT,
+                crate::fmt::sig(max_gust, 4),
+                v.units.speed()
             )));
         }
     }
@@ -374,7 +394,22 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
         )));
     }
     let (input, deflection, unit) = match &spec.history {
-        Some(h) => (h.columns.join(","), 1.0, "csv (rad)".to_string()),
+        Some(h) => (
+            h.columns.join(","),
+            1.0,
+            match h
+                .columns
+                .iter()
+                .any(|c| c == crate::model::gust::GUST_INPUT)
+            {
+                true => format!(
+                    "csv (rad; {} in {})",
+                    crate::model::gust::GUST_INPUT,
+                    v.units.speed()
+                ),
+                false => "csv (rad)".to_string(),
+            },
+        ),
         None => (
             spec.input.clone(),
             spec.deflection,

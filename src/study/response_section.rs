@@ -23,8 +23,11 @@ pub struct ResponseSection {
     pub outputs: Vec<String>,
     #[serde(default = "all_models")]
     pub models: Vec<String>,
-    #[serde(default = "minus_one")]
-    pub deflection_deg: f64,
+    /// Control deflection, deg (default -1).
+    pub deflection_deg: Option<f64>,
+    /// Gust velocity for `input = "w_gust"`, in the file's speed unit,
+    /// positive upward (default 1).
+    pub gust: Option<f64>,
     #[serde(default = "five")]
     pub t_end: f64,
     #[serde(default = "one_ms")]
@@ -36,9 +39,6 @@ pub struct ResponseSection {
 
 fn all_models() -> Vec<String> {
     vec!["all".into()]
-}
-fn minus_one() -> f64 {
-    -1.0
 }
 fn five() -> f64 {
     5.0
@@ -71,12 +71,31 @@ impl ResponseSection {
     ) -> Result<(ResponseSectionDoc, String), Error> {
         let veh = &*super::section_vehicle(v, study_dir, self.aircraft.as_deref())?;
         let (models, lenient) = super::parse_model_list(&self.models)?;
+        let gust = self.input == crate::model::gust::GUST_INPUT;
+        let (deflection, deflection_unit) = match (gust, self.gust, self.deflection_deg) {
+            (true, _, Some(_)) => {
+                return Err(super::invalid(format!(
+                    "response `{}`: deflection_deg: the gust input takes `gust` (a velocity in {})",
+                    self.name,
+                    veh.units.speed()
+                )))
+            }
+            (false, Some(_), _) => {
+                return Err(super::invalid(format!(
+                    "response `{}`: gust: a gust velocity is for input = \"{}\"",
+                    self.name,
+                    crate::model::gust::GUST_INPUT
+                )))
+            }
+            (true, g, None) => (g.unwrap_or(1.0), veh.units.speed()),
+            (false, None, d) => (d.unwrap_or(-1.0), "deg"),
+        };
         let spec = ResponseSpec {
             input: self.input.clone(),
             outputs: self.outputs.clone(),
             models,
-            deflection: self.deflection_deg,
-            deflection_unit: "deg",
+            deflection,
+            deflection_unit,
             t_end: self.t_end,
             dt: self.dt,
             kind: ResponseKind::Step,

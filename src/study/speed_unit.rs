@@ -33,6 +33,41 @@ pub fn check_sweep(from: f64, to: f64, step: f64, unit: SpeedUnit) -> Result<(),
 /// (positive, subsonic, fast enough for level flight), the message in the
 /// unit typed. Returns file units.
 pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
+    let (x, label, file) = parse_velocity("--speed", s, v)?;
+    if !(x.is_finite() && x > 0.0) {
+        return Err(crate::study::invalid(format!(
+            "--speed: expected a positive speed, found {} {label}",
+            sig(x, 4)
+        )));
+    }
+    let t = s.trim();
+    crate::vehicle::plausible::check_speed(v, file).map_err(|m| {
+        crate::study::invalid(format!("--speed `{}`: {m}", crate::fmt::printable(t, 40)))
+    })?;
+    Ok(file)
+}
+
+/// Parse a signed velocity given to `option` (a gust velocity): a number
+/// in the file's speed unit or with a unit suffix, finite. Returns file
+/// units.
+pub fn parse_gust(option: &str, s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
+    let (x, label, file) = parse_velocity(option, s, v)?;
+    if !x.is_finite() {
+        return Err(crate::study::invalid(format!(
+            "{option}: expected a finite velocity, found {} {label}",
+            sig(x, 4)
+        )));
+    }
+    Ok(file)
+}
+
+/// A number with an optional speed-unit suffix: the number as typed, the
+/// unit's label, the value in file units.
+fn parse_velocity(
+    option: &str,
+    s: &str,
+    v: &Vehicle<f64>,
+) -> Result<(f64, &'static str, f64), Error> {
     let t = s.trim();
     let (num, suffix) = crate::vehicle::units::split_speed(t);
     let unit = if suffix.is_empty() {
@@ -40,7 +75,7 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
     } else {
         Some(suffix.parse::<SpeedUnit>().map_err(|_| {
             crate::study::invalid(format!(
-                "--speed: unknown unit `{}` in `{}` (expected {SPEED_UNITS}, or no unit for the \
+                "{option}: unknown unit `{}` in `{}` (expected {SPEED_UNITS}, or no unit for the \
                  file's {})",
                 crate::fmt::printable(suffix, 20),
                 crate::fmt::printable(t, 40),
@@ -50,24 +85,14 @@ pub fn parse_speed(s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
     };
     let x: f64 = num.parse().map_err(|_| {
         crate::study::invalid(format!(
-            "--speed: expected a number (file units, {}) or `<number>kt`, found `{}`",
+            "{option}: expected a number (file units, {}) or `<number>kt`, found `{}`",
             v.units.speed(),
             crate::fmt::printable(t, 40)
         ))
     })?;
     let f = unit.map_or(1.0, |u| u.to_file(v.units));
     let label = unit.map_or(v.units.speed(), SpeedUnit::label);
-    if !(x.is_finite() && x > 0.0) {
-        return Err(crate::study::invalid(format!(
-            "--speed: expected a positive speed, found {} {label}",
-            sig(x, 4)
-        )));
-    }
-    let file = x * f;
-    crate::vehicle::plausible::check_speed(v, file).map_err(|m| {
-        crate::study::invalid(format!("--speed `{}`: {m}", crate::fmt::printable(t, 40)))
-    })?;
-    Ok(file)
+    Ok((x, label, x * f))
 }
 
 #[cfg(test)]

@@ -109,6 +109,7 @@ struct FileVehicle {
     feedback: Vec<FileFeedback>,
     six_dof: Option<FileSixDof>,
     lateral: Option<FileLateral>,
+    gust: Option<FileGust>,
 }
 
 /// `[six_dof]`: the switch and settings of the six-DOF models.
@@ -227,6 +228,23 @@ macro_rules! file_control {
 }
 super::names::control_table!(file_control);
 
+macro_rules! file_gust {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        /// `[gust]`: the gust input's coefficients per rad of gust angle
+        /// `w_gust / V`, the rows of [`names::CONTROL`](super::names::CONTROL)
+        /// (with the modes' `CQ_gust`), and in six-DOF files its lateral
+        /// table.
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(non_snake_case)]
+        struct FileGust {
+            $($key: Option<f64>,)*
+            lateral: Option<FileControlLateral>,
+        }
+    };
+}
+super::names::control_table!(file_gust);
+
 macro_rules! file_mode {
     (
         [$(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?]
@@ -278,6 +296,10 @@ const CONTROL: Section = Section {
 const CONTROL_LATERAL: Section = Section {
     keys: fields_of::<FileControlLateral>,
     children: &[],
+};
+const GUST: Section = Section {
+    keys: fields_of::<FileGust>,
+    children: &[("lateral", &CONTROL_LATERAL)],
 };
 const MODE: Section = Section {
     keys: fields_of::<FileMode>,
@@ -336,6 +358,7 @@ pub(crate) const VEHICLE: Section = Section {
         ("geometry", &GEOMETRY),
         ("six_dof", &SIX_DOF),
         ("lateral", &LATERAL),
+        ("gust", &GUST),
     ],
 };
 
@@ -393,6 +416,11 @@ pub fn check_control_name(name: &str) -> Result<(), String> {
         && name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '+'));
+    if name == super::GUST_INPUT {
+        return Err(format!(
+            "control name `{name}` not allowed: it names the gust input of every model"
+        ));
+    }
     if ok {
         Ok(())
     } else {

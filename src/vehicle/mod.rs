@@ -178,10 +178,6 @@ names::lateral_table!(lateral_rigid_struct);
 names::control_lateral_table!(lateral_control_struct);
 names::mode_lateral_table!(lateral_mode_struct);
 
-/// The registry path of `controls[j].lateral.<key>`.
-fn control_lateral_path(j: usize) -> impl FnMut(&'static str) -> ParamPath {
-    move |key| ParamPath::Control(j, names::lateral_field(key))
-}
 /// The registry path of `modes[i].lateral.<key>`.
 fn mode_lateral_path(i: usize) -> impl FnMut(&'static str) -> ParamPath {
     move |key| ParamPath::Mode(i, names::lateral_field(key))
@@ -241,17 +237,27 @@ macro_rules! control_struct {
 
             /// Map every coefficient of control `j` with its registry path.
             fn map_fields<U>(&self, j: usize, f: &mut impl FnMut(ParamPath, &T) -> U) -> Control<U> {
+                self.map_at(&mut |field| ParamPath::Control(j, field), f)
+            }
+
+            /// Map every coefficient with the registry path `path(field)`
+            /// (`field` the key, or `lateral.<key>` for a lateral row).
+            fn map_at<U>(
+                &self,
+                path: &mut impl FnMut(&'static str) -> ParamPath,
+                f: &mut impl FnMut(ParamPath, &T) -> U,
+            ) -> Control<U> {
                 Control {
                     name: self.name.clone(),
                     description: self.description.clone(),
-                    $($field: f(ParamPath::Control(j, stringify!($key)), &self.$field),)*
+                    $($field: f(path(stringify!($key)), &self.$field),)*
                     min_deg: self.min_deg,
                     max_deg: self.max_deg,
                     symmetry: self.symmetry,
                     lateral: self
                         .lateral
                         .as_ref()
-                        .map(|l| l.map_keys(&mut control_lateral_path(j), f)),
+                        .map(|l| l.map_keys(&mut |key| path(names::lateral_field(key)), f)),
                 }
             }
         }
@@ -359,7 +365,17 @@ pub struct Vehicle<T> {
     pub feedback: Vec<Feedback<T>>,
     /// The six-DOF part (`[six_dof]`); `None`: the longitudinal models.
     pub six_dof: Option<SixDof<T>>,
+    /// The coefficients of the gust input [`GUST_INPUT`] (`[gust]`, per rad
+    /// of gust angle `w_gust / V`, with the modes' `CQ_gust`), which replace
+    /// its default column; `None`: the default (the aerodynamic part of
+    /// the angle-of-attack column, [`crate::model::gust`]).
+    pub gust: Option<Control<T>>,
 }
+
+/// The name of the vertical gust input of every model: a gust velocity in
+/// the file's speed unit, positive for an upward gust (it acts as a
+/// positive `w`).
+pub const GUST_INPUT: &str = "w_gust";
 
 impl<T: Clone> Vehicle<T> {
     /// Map every differentiable number, with its dotted name, to a new
@@ -419,6 +435,10 @@ impl<T: Clone> Vehicle<T> {
             .enumerate()
             .map(|(i, m)| m.map_fields(i, f))
             .collect();
+        let gust = self
+            .gust
+            .as_ref()
+            .map(|g| g.map_at(&mut ParamPath::Gust, f));
         let geometry = self.geometry.as_ref().map(|g| Geometry {
             method: g.method,
             derivatives: g.derivatives,
@@ -484,6 +504,7 @@ impl<T: Clone> Vehicle<T> {
             geometry,
             feedback,
             six_dof,
+            gust,
         }
     }
 
@@ -493,9 +514,13 @@ impl<T: Clone> Vehicle<T> {
     /// recomputes them from the lifted geometry).
     pub fn derived_mask(&self) -> DerivedMask {
         let Some(g) = &self.geometry else {
-            return DerivedMask::default();
+            return DerivedMask {
+                no_gust: self.gust.is_none(),
+                ..DerivedMask::default()
+            };
         };
         DerivedMask {
+            no_gust: self.gust.is_none(),
             geometry: g.derivatives == DerivativeSource::Geometry,
             has_sections: !g.sections.is_empty(),
             flap_control: self

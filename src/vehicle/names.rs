@@ -83,6 +83,9 @@ pub enum Presence {
     Table,
     /// Optional, 0 when absent; never derived.
     Zero,
+    /// Required when the file has a `[gust]` table (the gust input's
+    /// coefficients, which replace its default column), absent otherwise.
+    Gust,
 }
 
 /// Which matrices of the linear model a coefficient can reach.
@@ -184,6 +187,7 @@ macro_rules! mode_table {
                 (cq_alpha, CQ_alpha, PerRad, Table, A, "generalized force due to angle of attack"),
                 (cq_q, CQ_q, ElasticRate, Table, A, "generalized force due to pitch rate"),
                 (cq_0, CQ_0, None, Zero, Trim, "generalized force at alpha = 0, zero deflections and eta = 0 (absolute; trim only)"),
+                (cq_gust, CQ_gust, PerRad, Gust, B, "generalized force per rad of gust angle w_gust / V"),
             ]
             [
                 (cq_eta, CQ_eta, modes, PerEta, Table, A, "generalized force due to the displacement of each mode j"),
@@ -394,6 +398,11 @@ pub fn coefficient(path: ParamPath) -> Option<&'static Coefficient> {
             None => MODE.iter().find(|c| c.key == f),
         },
         ParamPath::ModeEntry(_, f, _) => MODE_ARRAYS.iter().find(|c| c.key == f),
+        // the gust input's coefficients are a control's rows
+        ParamPath::Gust(f) => match f.strip_prefix(LATERAL_PREFIX) {
+            Some(f) => CONTROL_LATERAL.iter().find(|c| c.key == f),
+            None => CONTROL.iter().find(|c| c.key == f),
+        },
         _ => None,
     }
 }
@@ -484,6 +493,7 @@ pub fn markdown_tables() -> String {
                 Presence::Required => "required",
                 Presence::Table => "required unless derived from `[geometry]`",
                 Presence::Zero => "optional, 0",
+                Presence::Gust => "with `[gust]` only, then required",
             };
             let reach = match c.reach {
                 Reach::A => "A",

@@ -22,6 +22,9 @@ pub enum ParamPath {
     Shape(usize, &'static str, usize),
     /// `feedback[l].<field>` (`gain`).
     Feedback(usize, &'static str),
+    /// `gust.<field>`: a coefficient of the file's `[gust]` table (`CL`,
+    /// `CM`, `lateral.Cl`, ...).
+    Gust(&'static str),
     /// `feedback[l].<field>[k]` (`blend`).
     FeedbackEntry(usize, &'static str, usize),
 }
@@ -38,6 +41,7 @@ impl std::fmt::Display for ParamPath {
             ParamPath::Shape(i, field, k) => write!(f, "modes[{i}].shape.{field}[{k}]"),
             ParamPath::Feedback(l, field) => write!(f, "feedback[{l}].{field}"),
             ParamPath::FeedbackEntry(l, field, k) => write!(f, "feedback[{l}].{field}[{k}]"),
+            ParamPath::Gust(field) => write!(f, "gust.{field}"),
         }
     }
 }
@@ -92,6 +96,10 @@ impl ParamPath {
                 index(&mut s, k);
                 s.push(']');
             }
+            ParamPath::Gust(field) => {
+                s.push_str("gust.");
+                s.push_str(field);
+            }
             ParamPath::Feedback(..) | ParamPath::FeedbackEntry(..) => {
                 use std::fmt::Write;
                 // cannot fail: writing to a String
@@ -114,7 +122,8 @@ impl ParamPath {
             | ParamPath::Flap(_, f)
             | ParamPath::Shape(_, f, _)
             | ParamPath::Feedback(_, f)
-            | ParamPath::FeedbackEntry(_, f, _) => f,
+            | ParamPath::FeedbackEntry(_, f, _)
+            | ParamPath::Gust(f) => f,
         }
     }
 
@@ -162,6 +171,7 @@ impl PartialEq<&str> for ParamPath {
                     == Some("")
             }
             ParamPath::Feedback(l, f) => field(index(name, "feedback", l), f),
+            ParamPath::Gust(f) => name.strip_prefix("gust.") == Some(f),
             ParamPath::FeedbackEntry(l, f, k) => {
                 index(name, "feedback", l)
                     .and_then(|r| r.strip_prefix('.'))
@@ -181,6 +191,9 @@ pub struct DerivedMask {
     pub(super) has_sections: bool,
     pub(super) flap_control: Vec<bool>,
     pub(super) pitch_from_shape: Vec<bool>,
+    /// The vehicle has no `[gust]` table: the modes' gust rows
+    /// ([`super::names::Presence::Gust`]) are not parameters.
+    pub(super) no_gust: bool,
 }
 
 impl DerivedMask {
@@ -188,6 +201,13 @@ impl DerivedMask {
     pub fn is_derived(&self, path: ParamPath) -> bool {
         use ParamPath::*;
         if self.has_sections && path == Section(0, "y") {
+            return true;
+        }
+        if self.no_gust
+            && matches!(path, Mode(..))
+            && super::names::coefficient(path)
+                .is_some_and(|c| c.presence == super::names::Presence::Gust)
+        {
             return true;
         }
         if !self.geometry {

@@ -100,6 +100,20 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
         let _ = writeln!(s, "{} = {x:?}", c.key);
     }
     let _ = writeln!(s);
+    if let Some(g) = &v.gust {
+        let _ = writeln!(s, "[gust]");
+        for (c, x) in names::CONTROL.iter().zip(g.coefficients()) {
+            let _ = writeln!(s, "{} = {x:?}", c.key);
+        }
+        if let Some(l) = &g.lateral {
+            let _ = writeln!(
+                s,
+                "lateral = {}",
+                inline(names::CONTROL_LATERAL, &l.coefficients())
+            );
+        }
+        let _ = writeln!(s);
+    }
     for c in &v.controls {
         let _ = writeln!(s, "[[controls]]\nname = {}", q(&c.name));
         if let Some(d) = &c.description {
@@ -126,7 +140,10 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
     for m in &v.modes {
         let _ = writeln!(s, "[[modes]]\nname = {}", q(&m.name));
         for (c, x) in names::MODE.iter().zip(m.coefficients()) {
-            let _ = writeln!(s, "{} = {x:?}", c.key);
+            // the gust rows belong to a [gust] table
+            if c.presence != names::Presence::Gust || v.gust.is_some() {
+                let _ = writeln!(s, "{} = {x:?}", c.key);
+            }
         }
         for (k, (c, x)) in names::MODE_ARRAYS.iter().zip(m.arrays()).enumerate() {
             let end = if k + 1 == names::MODE_ARRAYS.len() {

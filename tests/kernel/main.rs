@@ -23,6 +23,7 @@ mod flutter_predictor;
 mod flutter_tracking;
 mod gradients;
 mod gradients_random;
+mod gust_input;
 mod optimize_design;
 mod optimize_hs;
 mod optimize_lsq;

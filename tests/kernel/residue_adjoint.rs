@@ -17,7 +17,8 @@ use flexdyn::Vehicle;
 /// `residue(out, in, mode)` for a few outputs (rigid states, the pitch-rate
 /// sensor `q_cb` and `theta_cb` that read the pitch slopes, a modal
 /// coordinate and an elastic rate output where the model has them), two
-/// inputs and every identified mode; with each, the derivative condition
+/// controls and the gust input (whose column is `A`'s alpha column over V)
+/// and every identified mode; with each, the derivative condition
 /// number of its eigenpair ([`pair_conditioning`]).
 fn residue_outputs(v: &Vehicle<f64>, kind: ModelKind) -> Vec<(Output, f64)> {
     let m = assemble(v, kind).expect("model builds");
@@ -28,7 +29,7 @@ fn residue_outputs(v: &Vehicle<f64>, kind: ModelKind) -> Vec<(Output, f64)> {
         if !m.outputs.iter().any(|n| n == o) {
             continue;
         }
-        for i in ["delta_1", "delta_4"] {
+        for i in ["delta_1", "delta_4", "w_gust"] {
             for p in poles {
                 let cond = pair_conditioning(&m.a, &modal.eigen, p.index)
                     .expect("simple eigenvalue")
@@ -145,8 +146,12 @@ fn residue_gradients_match_central_differences() {
     for n in [3, 10] {
         let v = random_aircraft(n, 3).unwrap();
         for kind in ModelKind::ALL {
+            // the controls' residues (the gust input's reverse gradients
+            // are checked against the forward path above, and the forward
+            // path against central differences in gust_input.rs)
             let outs: Vec<Output> = residue_outputs(&v, kind)
                 .into_iter()
+                .filter(|(o, _)| !o.to_string().contains("w_gust"))
                 .step_by(3)
                 .map(|(o, _)| o)
                 .filter(|o| n == 3 || !o.to_string().contains("phugoid"))

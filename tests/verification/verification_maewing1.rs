@@ -151,7 +151,8 @@ fn sea_model_matches_static_elastic_response_of_full_model() {
     let sea = assemble(&v, ModelKind::Sea).unwrap();
     let n = v.n_modes();
     let x_r = nalgebra::DVector::from_vec(vec![1.3, 0.02, -0.01, 0.05]);
-    let u = nalgebra::DVector::from_element(v.n_controls(), 0.01);
+    // every input: the controls (rad) and the gust (ft/s)
+    let u = nalgebra::DVector::from_element(full.inputs.len(), 0.01);
     // solve for eta0 from the etadot rows directly, by Gaussian elimination
     let mut k = nalgebra::DMatrix::<f64>::zeros(n, n);
     let mut rhs = nalgebra::DVector::<f64>::zeros(n);

@@ -22,6 +22,8 @@ fn take(
         }
         (None, Presence::Table) if derived => Ok(0.0),
         (None, Presence::Zero) => Ok(0.0),
+        // checked against the [gust] table by `build_gust`
+        (None, Presence::Gust) => Ok(0.0),
         (None, _) => Err(missing(&path)),
     }
 }
@@ -82,6 +84,106 @@ macro_rules! control_coefficients {
     };
 }
 names::control_table!(control_coefficients);
+
+/// The gust input's coefficients of `[gust]` ([`names::CONTROL`], per rad
+/// of gust angle): `CL` and `CM` required, `CD` 0 when absent.
+macro_rules! gust_coefficients {
+    ($(($field:ident, $key:ident, $unit:ident, $presence:ident, $reach:ident, $doc:literal)),* $(,)?) => {
+        fn gust_table(
+            g: &FileGust,
+            given: &mut Vec<String>,
+            missing: &impl Fn(&str) -> InputError,
+        ) -> Result<Control<f64>, InputError> {
+            Ok(Control {
+                name: crate::vehicle::GUST_INPUT.into(),
+                description: None,
+                min_deg: crate::vehicle::DEFAULT_MIN_DEG,
+                max_deg: crate::vehicle::DEFAULT_MAX_DEG,
+                symmetry: Default::default(),
+                lateral: None,
+                $($field: take(
+                    given,
+                    concat!("gust.", stringify!($key)).into(),
+                    g.$key,
+                    Presence::$presence,
+                    false,
+                    missing,
+                )?,)*
+            })
+        }
+    };
+}
+names::control_table!(gust_coefficients);
+
+/// `[gust]` and the modes' `CQ_gust`, checked: with the table every mode
+/// gives `CQ_gust` ([`Presence::Gust`]), without it none does; its
+/// lateral table only in six-DOF files (zero when a six-DOF file leaves it
+/// out).
+fn build_gust(
+    raw: Option<FileGust>,
+    six_dof: bool,
+    n_modes: usize,
+    given: &mut Vec<String>,
+    err: &impl Fn(&str, String) -> InputError,
+) -> Result<Option<Control<f64>>, InputError> {
+    let gust_rows = |given: &[String]| -> Vec<usize> {
+        (0..n_modes)
+            .filter(|i| {
+                names::MODE
+                    .iter()
+                    .filter(|c| c.presence == Presence::Gust)
+                    .any(|c| given.contains(&format!("modes[{i}].{}", c.key)))
+            })
+            .collect()
+    };
+    let Some(g) = raw else {
+        if let Some(i) = gust_rows(given).first() {
+            let key = names::MODE
+                .iter()
+                .find(|c| c.presence == Presence::Gust)
+                .map_or("", |c| c.key);
+            return Err(err(
+                &format!("modes[{i}].{key}"),
+                "a gust coefficient without a [gust] table: give the gust input's CL, CD, CM in \
+                 [gust] (they replace its default column), or leave it out"
+                    .into(),
+            ));
+        }
+        return Ok(None);
+    };
+    let missing = |path: &str| err(path, "missing (required in [gust])".into());
+    let mut gust = gust_table(&g, given, &missing)?;
+    let with = gust_rows(given);
+    if let Some(i) = (0..n_modes).find(|i| !with.contains(i)) {
+        let key = names::MODE
+            .iter()
+            .find(|c| c.presence == Presence::Gust)
+            .map_or("", |c| c.key);
+        return Err(err(
+            &format!("modes[{i}].{key}"),
+            "missing (required on every mode with a [gust] table: the gust column replaces the \
+             default, its modal rows included)"
+                .into(),
+        ));
+    }
+    gust.lateral =
+        match (g.lateral, six_dof) {
+            (Some(_), false) => return Err(err(
+                "gust.lateral",
+                "a six-DOF field: add a [six_dof] section (the models are longitudinal without it)"
+                    .into(),
+            )),
+            (Some(t), true) => Some(build_control_lateral(
+                t,
+                "gust.lateral.",
+                given,
+                &|p: &str| err(p, "missing (required in [gust].lateral)".into()),
+            )?),
+            (None, true) => Some(crate::vehicle::ControlLateral::zero()),
+            (None, false) => None,
+        };
+    Ok(Some(gust))
+}
 
 /// The scalar coefficients of mode `i` ([`names::MODE`]) and its arrays
 /// ([`names::MODE_ARRAYS`]) as they come from the file.
@@ -671,6 +773,7 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         .enumerate()
         .map(|(l, f)| f.build(file, l, &names))
         .collect::<Result<Vec<_>, _>>()?;
+    let gust = build_gust(raw.gust, six.is_some(), n_modes, &mut given, &err)?;
     let v = Vehicle {
         name: raw.name.unwrap_or_else(|| "aircraft".into()),
         units: raw.units,
@@ -695,6 +798,7 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         geometry,
         feedback,
         six_dof: None,
+        gust,
     };
     let mut v = v;
     if let Some(parts) = six {
