@@ -17,6 +17,15 @@
 //! `M` handles. The closed loop keeps the open loop's state, input and
 //! output names; its input `r` is the pilot/external command added to the
 //! feedback.
+//!
+//! The loops close over the controls (`B`, `D` above are their columns).
+//! The gust input `w` (the last column, `b_w`, `d_w`; [`super::gust`]) is
+//! not fed back but reaches the controls through the outputs it moves:
+//!
+//! ```text
+//! u = M^-1 (K C x + r + K d_w w)
+//! b_w,cl = b_w + B M^-1 K d_w     d_w,cl = d_w + D M^-1 K d_w
+//! ```
 
 use super::{ModelError, StateSpace};
 use crate::vehicle::Vehicle;
@@ -61,9 +70,14 @@ pub fn close_loop<T: Scalar>(
     if veh.feedback.is_empty() {
         return Ok(open);
     }
-    let nu = open.b.ncols();
+    // the controls' columns (the gust column, last, is not fed back)
+    let nu = veh.n_controls();
+    let (b, d) = (
+        open.b.columns(0, nu).into_owned(),
+        open.d.columns(0, nu).into_owned(),
+    );
     let k = gain_matrix(veh, &open.outputs, nu)?;
-    let m = DMatrix::<T>::identity(nu, nu) - &k * &open.d;
+    let m = DMatrix::<T>::identity(nu, nu) - &k * &d;
     // Conditioning of M on the f64 part: algebraic loop (K D = I) makes the
     // closed loop ill-posed. 1e-10 as for the SEA residualization.
     let rc = crate::linalg::relative_min_singular_value(&m.map(|x| x.re()), 1.0);
@@ -72,14 +86,24 @@ pub fn close_loop<T: Scalar>(
     }
     let lu = m.clone().lu();
     let kc = &k * &open.c;
-    let (Some(x), Some(minv)) = (lu.solve(&kc), lu.try_inverse()) else {
+    let kd_w = &k * open.d.columns(nu, open.d.ncols() - nu);
+    let (Some(x), Some(minv), Some(z)) = (lu.solve(&kc), lu.try_inverse(), lu.solve(&kd_w)) else {
         return Err(ModelError::AlgebraicLoop { rcond: 0.0 });
     };
+    let (b_cl, d_cl) = (&b * &minv, &d * &minv);
+    let b_w = open.b.columns(nu, open.b.ncols() - nu) + &b * &z;
+    let d_w = open.d.columns(nu, open.d.ncols() - nu) + &d * &z;
+    let join = |ctrl: DMatrix<T>, w: DMatrix<T>| {
+        let mut out = DMatrix::<T>::zeros(ctrl.nrows(), ctrl.ncols() + w.ncols());
+        out.columns_mut(0, ctrl.ncols()).copy_from(&ctrl);
+        out.columns_mut(ctrl.ncols(), w.ncols()).copy_from(&w);
+        out
+    };
     Ok(StateSpace {
-        a: &open.a + &open.b * &x,
-        c: &open.c + &open.d * &x,
-        b: &open.b * &minv,
-        d: &open.d * &minv,
+        a: &open.a + &b * &x,
+        c: &open.c + &d * &x,
+        b: join(b_cl, b_w),
+        d: join(d_cl, d_w),
         ..open
     })
 }
@@ -118,9 +142,53 @@ mod tests {
         let scale = want.amax();
         assert!((&cl.a - &want).amax() <= 1e-12 * scale);
         assert_eq!(cl.b, open.b);
+        // the gust column (not fed back) is the open loop's: D = 0 here
+        let j = cl.inputs.len() - 1;
+        assert_eq!(cl.inputs[j], "w_gust");
+        assert_eq!(cl.b.column(j), open.b.column(j));
         // an output the model lacks is a typed error
         v.feedback[0].output = "eta_1".into();
         let e = assemble(&v, ModelKind::Rigid).unwrap_err().to_string();
         assert!(e.contains("feedback[0]") && e.contains("eta_1"), "{e}");
+    }
+
+    /// In the SEA model the gust reaches `theta_cb` at once (`D != 0`,
+    /// paper Eq. 41), so a `theta_cb` loop moves the flaps with the gust:
+    /// the closed loop's gust column and feedthrough equal the closed loop
+    /// of every input at once with a zero gain row for the gust, `B (I - K
+    /// D)^-1` and `D (I - K D)^-1` formed by hand (1e-12 of the largest
+    /// entry), and differ from the open loop's.
+    #[test]
+    fn the_gust_reaches_the_flaps_through_a_feedback_loop() {
+        let mut v = crate::load(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/studies/maewing2_calibrated.toml"
+        ))
+        .unwrap();
+        let open = assemble(&v, ModelKind::Sea).unwrap();
+        v.feedback.push(crate::vehicle::Feedback {
+            output: "theta_cb".into(),
+            controls: vec![1, 3],
+            control_names: vec![v.controls[1].name.clone(), v.controls[3].name.clone()],
+            blend: vec![1.0, 0.5],
+            gain: 0.2,
+        });
+        let cl = assemble(&v, ModelKind::Sea).unwrap();
+        let (nu, o) = (open.inputs.len(), open.output_index("theta_cb").unwrap());
+        let j = nu - 1;
+        assert!(
+            open.d[(o, j)] != 0.0,
+            "the SEA gust feedthrough of theta_cb"
+        );
+        let mut k = nalgebra::DMatrix::<f64>::zeros(nu, open.outputs.len());
+        k[(1, o)] = 0.2;
+        k[(3, o)] = 0.2 * 0.5;
+        let minv = (nalgebra::DMatrix::<f64>::identity(nu, nu) - &k * &open.d)
+            .try_inverse()
+            .unwrap();
+        let (b, d) = (&open.b * &minv, &open.d * &minv);
+        let tol = 1e-12 * b.amax().max(d.amax());
+        assert!((&cl.b - &b).amax() <= tol && (&cl.d - &d).amax() <= tol);
+        assert!((cl.b.column(j) - open.b.column(j)).amax() > 1e-6 * open.b.column(j).amax());
     }
 }

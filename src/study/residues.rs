@@ -85,15 +85,33 @@ impl ResiduesDoc {
         Table { header, rows }
     }
 
+    /// What the residues are per: a rad of deflection, and for the gust
+    /// input a unit of its velocity.
+    fn per_input(&self) -> String {
+        match self
+            .residues
+            .iter()
+            .any(|r| r.input == crate::model::gust::GUST_INPUT)
+        {
+            true => format!(
+                "per rad of input ({} per {})",
+                crate::model::gust::GUST_INPUT,
+                self.units.speed
+            ),
+            false => "per rad of input".into(),
+        }
+    }
+
     /// Human-readable text (the CLI's default output).
     pub fn to_text(&self) -> String {
         format!(
-            "{}: impulse residues |R| of {} ({} model, {:.1} {}), per rad of input (Eq. 46)\n\n{}\n",
+            "{}: impulse residues |R| of {} ({} model, {:.1} {}), {} (Eq. 46)\n\n{}\n",
             self.aircraft,
             self.output,
             self.model.name(),
             self.speed,
             self.units.speed,
+            self.per_input(),
             self.table().to_text()
         )
     }
@@ -223,7 +241,7 @@ impl ResiduesDoc {
                 self.model.name()
             ),
             "mode",
-            "|R| per rad of input",
+            format!("|R| {}", self.per_input()),
         );
         crate::report::plot::bar_chart(&axes, &categories, &groups)
             .map_err(|e| crate::study::chart("residue chart", e))
