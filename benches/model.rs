@@ -61,7 +61,7 @@ fn bench(c: &mut Criterion) {
     .flat_map(|m| [format!("{m}.wn"), format!("{m}.zeta")])
     .collect();
     c.bench_function(
-        "maewing2 elastic: exact Jacobian, 10 pole outputs x 89 params",
+        "maewing2 elastic: exact Jacobian, 10 pole outputs x 94 params",
         |b| {
             b.iter(|| {
                 flexdyn::evaluate::sensitivity::jacobian(
@@ -86,7 +86,7 @@ fn bench(c: &mut Criterion) {
         ("reverse pass", req.clone().reverse_jacobian()),
     ] {
         c.bench_function(
-            &format!("maewing2 elastic: exact Jacobian, 10 pole outputs x 89 params, {label}"),
+            &format!("maewing2 elastic: exact Jacobian, 10 pole outputs x 94 params, {label}"),
             |b| b.iter(|| flexdyn::evaluate::evaluate(black_box(&design), &r).expect("jacobian")),
         );
     }
@@ -130,7 +130,7 @@ fn bench(c: &mut Criterion) {
             .collect()
     };
     c.bench_function(
-        "maewing2 elastic: central finite differences, 10 pole outputs x 89 params",
+        "maewing2 elastic: central finite differences, 10 pole outputs x 94 params",
         |b| {
             b.iter(|| {
                 let mut jac = vec![vec![0.0; np]; outputs.len()];
