@@ -14,6 +14,11 @@ schmidt = open(os.path.join(root, "studies/geri_schmidt.toml")).read()
 blocks = schmidt.split("[[modes]]")[1:]
 shapes = [[l for l in b.splitlines() if l.startswith("shape.")] for b in blocks]
 assert len(shapes) == 6 and all(len(s) == 4 for s in shapes)
+# the FEM's roll rotation rx (rad, about its x axis, which points aft) at the
+# centerline node 3000 (the elastic axis at y = 0), FEM modes 7-12 [SM]: a body
+# roll (x forward) of -rx
+fem = json.load(open(os.path.join(root, "studies/geri/geri_modes.json")))
+roll = [-{p["id"]: p for p in fem["modes"][str(k)]}[3000]["rx"] for k in range(7, 13)]
 
 
 def g(x):
@@ -138,8 +143,9 @@ CQ_eta = {arr(c['CQ_eta_i'][i])}
 CQ_etadot = {arr(c['CQ_etadot_i'][i])}
 CQ_delta = {arr(cqd)}
 CQ_gust = {g(c['CQ_Li_gust'][i] * a['V'])}   # [SD CQ_Li_gust] times V
-# [SD] CY_eta_i, CY_etadt_i, Cl_eta_i, Cl_etadt_i, Cn_eta_i, Cn_etadt_i, CQ_beta, CQ_p, CQ_r
-lateral = {{ CY_eta = {g(c['CY_eta_i'][i])}, CY_etadot = {g(c['CY_etadt_i'][i])}, Cl_eta = {g(c['Cl_eta_i'][i])}, Cl_etadot = {g(c['Cl_etadt_i'][i])}, Cn_eta = {g(c['Cn_eta_i'][i])}, Cn_etadot = {g(c['Cn_etadt_i'][i])}, CQ_beta = {g(c['CQ_beta'][i])}, CQ_p = {g(c['CQ_p'][i])}, CQ_r = {g(c['CQ_r'][i])} }}
+# [SD] CY_eta_i, CY_etadt_i, Cl_eta_i, Cl_etadt_i, Cn_eta_i, Cn_etadt_i, CQ_beta, CQ_p, CQ_r;
+# roll_slope = -rx of FEM node 3000 (the centerline) [SM geri_modes.json]
+lateral = {{ CY_eta = {g(c['CY_eta_i'][i])}, CY_etadot = {g(c['CY_etadt_i'][i])}, Cl_eta = {g(c['Cl_eta_i'][i])}, Cl_etadot = {g(c['Cl_etadt_i'][i])}, Cn_eta = {g(c['Cn_eta_i'][i])}, Cn_etadot = {g(c['Cn_etadt_i'][i])}, CQ_beta = {g(c['CQ_beta'][i])}, CQ_p = {g(c['CQ_p'][i])}, CQ_r = {g(c['CQ_r'][i])}, roll_slope = {g(roll[i])} }}
 # [SM] mode shape (full span; pitch slope at the centerline from its twist)
 """)
     out[-1] += "\n".join(shapes[i]) + "\n"

@@ -345,8 +345,9 @@ fn lateral_rows<T: Scalar>(
 }
 
 /// C of a six-DOF model: every rigid state; in body axes also `alpha =
-/// w / U0`; `q_cb`, `theta_cb` when every mode has a pitch slope; `eta_i`
-/// and `q_cb_elastic_i` (elastic model).
+/// w / U0`; `q_cb`, `theta_cb` when every mode has a pitch slope; the
+/// centerbody roll rate `p_cb = p + sum roll_slope_i etadot_i`; `eta_i` and
+/// `q_cb_elastic_i` (elastic model).
 fn outputs<T: Scalar>(
     veh: &Vehicle<T>,
     sd: &SixDof<T>,
@@ -373,6 +374,14 @@ fn outputs<T: Scalar>(
         rows.push(("q_cb".into(), q));
         rows.push(("theta_cb".into(), th));
     }
+    // the centerbody roll rate: p plus the modes' roll rotation rates there
+    let mut p_cb = vec![(lay.p(), T::one())];
+    for (i, m) in veh.modes.iter().enumerate().take(n) {
+        if let Some(l) = &m.lateral {
+            p_cb.push((lay.etadot(i), l.roll_slope.clone()));
+        }
+    }
+    rows.push(("p_cb".into(), p_cb));
     for i in 0..n {
         rows.push((format!("eta_{}", i + 1), vec![(lay.eta(i), T::one())]));
     }

@@ -248,6 +248,7 @@ macro_rules! mode_lateral_table {
             (cq_beta, CQ_beta, PerRad, Zero, A, "generalized force due to sideslip (by qbar S b)"),
             (cq_p, CQ_p, ElasticRate, Zero, A, "generalized force due to roll rate (by qbar S b)"),
             (cq_r, CQ_r, ElasticRate, Zero, A, "generalized force due to yaw rate (by qbar S b)"),
+            (roll_slope, roll_slope, RadPerEta, Zero, C, "roll rotation at the centerbody sensor, right wing down positive (the p_cb output)"),
         }
     };
 }

@@ -449,3 +449,43 @@ fn aeroelastic_poles_carry_their_mode_symmetry() {
     label_symmetry(&mut modal.poles, &long);
     assert!(modal.poles.iter().all(|p| p.symmetry.is_none()));
 }
+
+/// The centerbody roll rate `p_cb = p + sum roll_slope_i etadot_i`: its row
+/// of C in Geri's elastic model, with the roll slopes read independently
+/// here from the FEM data (`-rx` of the centerline node 3000: the FEM's x
+/// axis points aft, the body's forward); exact. In the SEA model the
+/// modal rates are residualized (`etadot = 0`) and `p_cb` is `p`.
+#[test]
+fn p_cb_adds_the_modes_roll_rotation_rates_at_the_centerline() {
+    let v = flexdyn::load(root("studies/geri_6dof.toml")).expect("Geri six-DOF file");
+    let fem: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root("studies/geri/geri_modes.json")).expect("FEM modes"),
+    )
+    .expect("JSON");
+    let m = assemble(&v, ModelKind::Elastic).expect("model");
+    let row = m.output_index("p_cb").expect("p_cb output");
+    for (k, name) in m.states.iter().enumerate() {
+        let want = match name.strip_prefix("etadot_") {
+            _ if name == "p" => 1.0,
+            Some(i) => {
+                let i: usize = i.parse().expect("mode number");
+                let rx = fem["modes"][(i + 6).to_string()]
+                    .as_array()
+                    .expect("mode")
+                    .iter()
+                    .find(|p| p["id"] == 3000)
+                    .and_then(|p| p["rx"].as_f64())
+                    .expect("node 3000");
+                -rx
+            }
+            None => 0.0,
+        };
+        assert_eq!(m.c[(row, k)], want, "p_cb / {name}");
+    }
+    let sea = assemble(&v, ModelKind::Sea).expect("SEA model");
+    let row = sea.output_index("p_cb").expect("p_cb output");
+    let p = sea.state_index("p").expect("p state");
+    for k in 0..sea.n_states() {
+        assert!((sea.c[(row, k)] - if k == p { 1.0 } else { 0.0 }).abs() < 1e-12);
+    }
+}
