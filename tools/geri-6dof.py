@@ -19,6 +19,7 @@ assert len(shapes) == 6 and all(len(s) == 4 for s in shapes)
 # roll (x forward) of -rx
 fem = json.load(open(os.path.join(root, "studies/geri/geri_modes.json")))
 roll = [-{p["id"]: p for p in fem["modes"][str(k)]}[3000]["rx"] for k in range(7, 13)]
+fem_cg = {p["id"]: p for p in fem["points"]}[18888]
 
 
 def g(x):
@@ -59,6 +60,7 @@ iyy = {g(m['Iyy'])}   # slug ft^2 [SD massProp.Iyy]
 ixx = {g(m['Ixx'])}   # slug ft^2 [SD massProp.Ixx]
 izz = {g(m['Izz'])}   # slug ft^2 [SD massProp.Izz]
 ixz = 0.0   # none in [SD]
+x_cg = {g((fem_cg["x_in"] + 15.55) / 12)}   # ft aft of the nose (the shapes' frame): FEM node 18888 at x = 8.2 in, the nose 15.55 in ahead of the FEM origin [SM geri_modes.json; id 18888 taken as the cg, as studies/geri_schmidt.toml]
 
 [flight]
 speed = {g(a['V'])}   # ft/s (23 m/s) [SD aeroProp.V]

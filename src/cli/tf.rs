@@ -27,6 +27,7 @@ pub fn tf(
         crate::fmt::printable(output, 60),
         crate::fmt::printable(input, 60),
     );
+    let veh = crate::model::accelerometer::with_requested(&veh, &[output])?.unwrap_or(veh);
     let mut models = Vec::new();
     let mut tfs = Vec::new();
     let mut skipped = Vec::new();

@@ -234,6 +234,14 @@ impl Design {
         Ok(())
     }
 
+    /// The same design whose vehicle carries these accelerometers (they
+    /// are outputs, not parameters: the registry is unchanged).
+    pub(crate) fn with_accelerometers(&self, acc: Vec<crate::vehicle::Accelerometer>) -> Design {
+        let mut d = self.clone();
+        d.current.accelerometers = acc;
+        d
+    }
+
     /// The vehicle at the current design.
     pub fn vehicle(&self) -> &Vehicle<f64> {
         &self.current

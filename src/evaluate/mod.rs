@@ -217,6 +217,11 @@ const BLOCK: usize = 16;
 /// [`Evaluation::results`]; the outer error is for a design whose model
 /// cannot be built or decomposed at all.
 pub fn evaluate(design: &Design, req: &Request) -> Result<Evaluation, AnalysisError> {
+    // accelerometer outputs (`residue(nz(x=..,y=..), ..)`) as model rows
+    let signals: Vec<&str> = req.outputs.iter().filter_map(Output::signal).collect();
+    let with_acc = crate::model::accelerometer::with_requested(design.vehicle(), &signals)?
+        .map(|v| design.with_accelerometers(v.accelerometers));
+    let design = with_acc.as_ref().unwrap_or(design);
     let v = design.vehicle();
     let base = Base::new(v, req.model, &req.outputs, req.range.as_ref(), req.step)?;
     let want = req.derivatives != Derivatives::None;

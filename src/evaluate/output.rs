@@ -238,6 +238,23 @@ pub enum Need {
 }
 
 impl Output {
+    /// The model output an output reads, if any (`residue(K, ..)`,
+    /// `C[K, ..]`, ...): what decides whether the models need an
+    /// accelerometer row ([`crate::model::accelerometer`]).
+    pub fn signal(&self) -> Option<&str> {
+        match self {
+            Output::Matrix {
+                matrix: MatrixName::C | MatrixName::D,
+                row,
+                ..
+            } => Some(row),
+            Output::Residue { output, .. }
+            | Output::Zero { output, .. }
+            | Output::DcGain { output, .. } => Some(output),
+            _ => None,
+        }
+    }
+
     /// This output's form in [`SYNTAX`].
     pub fn syntax(&self) -> &'static Syntax {
         let row = match self {
@@ -351,7 +368,23 @@ fn call<'a>(text: &'a str, name: &str) -> Option<Vec<&'a str>> {
         .strip_prefix(name)?
         .strip_prefix('(')?
         .strip_suffix(')')?;
-    Some(inner.split(',').map(str::trim).collect())
+    // the arguments at top-level commas (an accelerometer output
+    // `nz(x=..,y=..)` is one argument)
+    let mut args = Vec::new();
+    let (mut depth, mut start) = (0usize, 0usize);
+    for (k, ch) in inner.char_indices() {
+        match ch {
+            '(' | '[' => depth += 1,
+            ')' | ']' => depth = depth.saturating_sub(1),
+            ',' if depth == 0 => {
+                args.push(inner[start..k].trim());
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    args.push(inner[start..].trim());
+    Some(args)
 }
 
 fn quantity(text: &str, q: &str) -> Result<PoleQuantity, AnalysisError> {
@@ -535,8 +568,10 @@ impl FromStr for Output {
                 let inner = rest
                     .strip_suffix(']')
                     .ok_or_else(|| bad(text, "expected <matrix>[row,column]"))?;
+                // the column (a state or input) has no comma; the row may
+                // (`nz(x=..,y=..)`)
                 let (row, col) = inner
-                    .split_once(',')
+                    .rsplit_once(',')
                     .ok_or_else(|| bad(text, "expected <matrix>[row,column]"))?;
                 return Ok(Output::Matrix {
                     matrix,

@@ -54,7 +54,10 @@ use std::f64::consts::PI;
 /// geometry (then the local coefficients are outputs of the aero layer,
 /// not parameters).
 pub fn applies(veh: &Vehicle<f64>) -> bool {
-    veh.feedback.is_empty() && !veh.derives_from_geometry() && veh.six_dof.is_none()
+    veh.feedback.is_empty()
+        && !veh.derives_from_geometry()
+        && veh.six_dof.is_none()
+        && veh.accelerometers.is_empty()
 }
 
 /// Whether a registry parameter is a local coefficient whose cotangent

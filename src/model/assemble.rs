@@ -36,6 +36,8 @@ pub enum ModelError {
          {rcond:.3e}); the [[feedback]] loops cannot be closed"
     )]
     AlgebraicLoop { rcond: f64 },
+    #[error("accelerometer `{name}`: {reason}")]
+    Accelerometer { name: String, reason: String },
     #[error("unknown model kind `{0}` (expected rigid, elastic or sea)")]
     UnknownKind(String),
     #[error("cotangent of A: found a {rows}x{cols} matrix, expected {expected}x{expected}")]
@@ -426,10 +428,11 @@ pub fn residualize<T: Scalar>(
 /// With `[[feedback]]` loops the model is their closed loop
 /// ([`super::feedback::close_loop`]; open loop: gains 0).
 pub fn assemble<T: Scalar>(veh: &Vehicle<T>, kind: ModelKind) -> Result<StateSpace<T>, ModelError> {
+    use super::accelerometer::append;
     let open = match kind {
-        ModelKind::Rigid => rigid(veh),
-        ModelKind::Elastic => elastic(veh),
-        ModelKind::Sea => residualize(veh, &elastic(veh))?,
+        ModelKind::Rigid => append(veh, rigid(veh))?,
+        ModelKind::Elastic => append(veh, elastic(veh))?,
+        ModelKind::Sea => residualize(veh, &append(veh, elastic(veh))?)?,
     };
     super::feedback::close_loop(veh, open)
 }

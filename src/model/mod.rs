@@ -10,6 +10,7 @@
 //! and attitude `theta_cb`; for the elastic and SEA models `eta_i`; for the
 //! elastic model each elastic contribution `q_cb_elastic_i` (Figure 15).
 
+pub mod accelerometer;
 pub mod adjoint;
 pub mod adjoint_io;
 pub mod assemble;
@@ -74,7 +75,8 @@ pub fn signal_unit(name: &str, speed: &str, length: &str) -> Option<String> {
         "h" => Some(length.to_string()),
         "alpha" | "theta" | "theta_cb" | "beta" | "phi" | "psi" => Some("rad".into()),
         "q" | "p" | "r" => Some("rad/s".into()),
-        n if n.starts_with("q_cb") => Some("rad/s".into()),
+        n if n.starts_with("q_cb") || n == "p_cb" => Some("rad/s".into()),
+        n if n.starts_with("nz(") => Some(format!("{length}/s^2")),
         _ => None,
     }
 }

@@ -38,6 +38,7 @@ pub fn residues_doc(
         }
         None => v.clone(),
     };
+    let veh = crate::model::accelerometer::with_requested(&veh, &[output])?.unwrap_or(veh);
     let m = assemble(&veh, kind)?;
     let modal = modes(&m)?;
     let r = residues(&m, &modal, output, inputs)?;

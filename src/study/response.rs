@@ -355,6 +355,7 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
             )));
         }
     }
+    let veh = crate::model::accelerometer::with_requested(&veh, &spec.outputs)?.unwrap_or(veh);
     let deg = spec.deflection_unit == "deg" && spec.history.is_none();
     let amp = spec.amplitude_rad();
     let mut models = Vec::new();

@@ -49,6 +49,7 @@ pub fn run(v: &Vehicle<f64>, specs: &[TransferSpec]) -> Result<(Vec<TransferDoc>
     for s in specs {
         let kind: ModelKind = s.model.parse()?;
         let veh = s.speed.map(|x| v.at_speed(x)).unwrap_or_else(|| v.clone());
+        let veh = crate::model::accelerometer::with_requested(&veh, &[&s.output])?.unwrap_or(veh);
         let m = assemble(&veh, kind)?;
         let tf = transfer_function(&m, &s.output, &s.input)?;
         let factored = tf.factored();

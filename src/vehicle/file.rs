@@ -140,6 +140,7 @@ struct FileMass {
     weight: Option<f64>,
     mass: Option<f64>,
     iyy: f64,
+    x_cg: Option<f64>,
     ixx: Option<f64>,
     izz: Option<f64>,
     ixz: Option<f64>,

@@ -53,6 +53,22 @@ pub struct MassProps<T> {
     pub mass: MassSpec<T>,
     /// Pitch moment of inertia Iyy.
     pub iyy: T,
+    /// The centre of gravity, aft of the root leading edge (the mode
+    /// shapes' frame), file length unit; optional (accelerometers on a
+    /// flexible aircraft need it, or `geometry.x_ref`). Not a parameter.
+    pub x_cg: Option<f64>,
+}
+
+/// One accelerometer output `nz(x=..,y=..)` of the models
+/// ([`crate::model::accelerometer`]): its output name and its point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accelerometer {
+    /// The output name, as written (`nz(x=1.5,y=0)`).
+    pub name: String,
+    /// Aft of the centre of gravity, file length unit.
+    pub x: f64,
+    /// To the right, file length unit.
+    pub y: f64,
 }
 
 /// How the file gives the air density.
@@ -370,6 +386,9 @@ pub struct Vehicle<T> {
     /// its default column; `None`: the default (the aerodynamic part of
     /// the angle-of-attack column, [`crate::model::gust`]).
     pub gust: Option<Control<T>>,
+    /// Accelerometer outputs the models carry (asked for by output name,
+    /// [`crate::model::accelerometer::with_requested`]; none from a file).
+    pub accelerometers: Vec<Accelerometer>,
 }
 
 /// The name of the vertical gust input of every model: a gust velocity in
@@ -401,6 +420,7 @@ impl<T: Clone> Vehicle<T> {
                 MassSpec::Mass(m) => MassSpec::Mass(f(F("mass.mass"), m)),
             },
             iyy: f(F("mass.iyy"), &self.mass.iyy),
+            x_cg: self.mass.x_cg,
         };
         let flight = Flight {
             speed: f(F("flight.speed"), &self.flight.speed),
@@ -505,6 +525,7 @@ impl<T: Clone> Vehicle<T> {
             feedback,
             six_dof,
             gust,
+            accelerometers: self.accelerometers.clone(),
         }
     }
 
@@ -671,6 +692,16 @@ impl<T> Vehicle<T> {
 }
 
 impl<T: Scalar> Vehicle<T> {
+    /// The centre of gravity in the mode shapes' frame (aft of the root
+    /// leading edge): `mass.x_cg`, else the moment reference
+    /// `geometry.x_ref`, else unknown.
+    pub fn x_cg(&self) -> Option<T> {
+        match (&self.mass.x_cg, &self.geometry) {
+            (Some(x), _) => Some(T::cst(*x)),
+            (None, Some(g)) => Some(g.x_ref.clone()),
+            (None, None) => None,
+        }
+    }
     /// Vehicle mass.
     pub fn mass(&self) -> T {
         match &self.mass.mass {

@@ -40,13 +40,16 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
         "[reference]\narea = {:?}\nchord = {:?}\nspan = {:?}\n",
         r.area, r.chord, r.span
     );
-    let inertias = match &v.six_dof {
+    let mut inertias = match &v.six_dof {
         Some(sd) => format!(
             "ixx = {:?}\nizz = {:?}\nixz = {:?}\n",
             sd.ixx, sd.izz, sd.ixz
         ),
         None => String::new(),
     };
+    if let Some(x) = v.mass.x_cg {
+        inertias.push_str(&format!("x_cg = {x:?}\n"));
+    }
     let _ = match v.mass.mass {
         MassSpec::Weight(w) => writeln!(
             s,

@@ -7,6 +7,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod accelerometer;
 mod adjoint_gradients;
 mod aero_closed_forms;
 mod aero_consistency;

@@ -786,6 +786,7 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         mass: MassProps {
             mass,
             iyy: raw.mass.iyy,
+            x_cg: raw.mass.x_cg,
         },
         flight: Flight {
             speed: raw.flight.speed,
@@ -799,6 +800,7 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         feedback,
         six_dof: None,
         gust,
+        accelerometers: Vec::new(),
     };
     let mut v = v;
     if let Some(parts) = six {
