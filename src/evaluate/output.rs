@@ -109,7 +109,7 @@ pub const SYNTAX: &[Syntax] = &[
     Syntax {
         pattern: "residue(<output>,<input>,<mode>)",
         example: "residue(q_cb,delta_1,aeroelastic_1)",
-        meaning: "impulse-residue magnitude (paper Eq. 46)",
+        meaning: "impulse-residue magnitude (paper Eq. 46); `<output>` any model output, or an accelerometer `nz(x=<length>,y=<length>)` (also in `C`, `D`, `zero`, `dc_gain`); `<input>` a control or the gust `w_gust`",
     },
     Syntax {
         pattern: "zero(<output>,<input>,<k>).<re|im|wn|zeta|frequency_hz>",
