@@ -68,3 +68,43 @@ pub fn elliptic(s: f64, c0: f64, n: usize) -> Vec<(f64, f64, f64)> {
         })
         .collect()
 }
+
+/// Every gradient entry of `req` (a Jacobian request on `design`'s
+/// variables) against a central difference of a values-only evaluation,
+/// step `rel_step` relative to the variable (absolute 1e-3 times it for a
+/// zero value), within `bound` of the output's largest gradient entry; an
+/// all-zero gradient fails (the check would be vacuous).
+pub fn assert_gradients_match_central_differences(
+    design: &flexdyn::evaluate::Design,
+    req: &flexdyn::evaluate::Request,
+    rel_step: f64,
+    bound: f64,
+) {
+    use flexdyn::evaluate::{evaluate, Request};
+    let ev = evaluate(design, req).expect("evaluates");
+    let names = design.names();
+    for (k, out) in req.outputs.iter().enumerate() {
+        let r = ev.result(k).expect("output has a value");
+        let scale = r.gradient.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0, "{out}: zero gradient");
+        for (i, name) in names.iter().enumerate() {
+            let x0 = design.values()[i];
+            let h = rel_step * x0.abs().max(1e-3);
+            let at = |x: f64| {
+                let mut d = design.clone();
+                d.set(name, x).expect("settable");
+                evaluate(&d, &Request::new(req.model, vec![out.clone()]))
+                    .expect("evaluates")
+                    .value(0)
+                    .expect("value")
+            };
+            let fd = (at(x0 + h) - at(x0 - h)) / (2.0 * h);
+            assert!(
+                (r.gradient[i] - fd).abs() <= bound * scale,
+                "{} d{out}/d{name}: exact {} vs central difference {fd}",
+                design.vehicle().name,
+                r.gradient[i]
+            );
+        }
+    }
+}

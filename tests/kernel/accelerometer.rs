@@ -5,7 +5,7 @@
 //! gradients; and errors naming the accelerometer.
 
 use flexdyn::analysis::response::simulate;
-use flexdyn::evaluate::{evaluate, Design, Output, Request};
+use flexdyn::evaluate::{Design, Output, Request};
 use flexdyn::model::accelerometer::with_requested;
 use flexdyn::model::{assemble, ModelKind, StateSpace};
 use flexdyn::Vehicle;
@@ -155,30 +155,7 @@ fn accelerometer_gradients_match_finite_differences() {
         Request::new(ModelKind::Elastic, outs.clone()).jacobian(),
         Request::new(ModelKind::Elastic, outs.clone()).reverse_jacobian(),
     ] {
-        let ev = evaluate(&design, &req).expect("evaluates");
-        for (k, out) in outs.iter().enumerate() {
-            let r = ev.result(k).expect("output has a value");
-            let scale = r.gradient.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            assert!(scale > 0.0, "{out}: zero gradient");
-            for (i, name) in vars.iter().enumerate() {
-                let x0 = design.values()[i];
-                let h = 1e-4 * x0.abs().max(1e-3);
-                let at = |x: f64| {
-                    let mut d = design.clone();
-                    d.set(name, x).expect("settable");
-                    evaluate(&d, &Request::new(ModelKind::Elastic, vec![out.clone()]))
-                        .expect("evaluates")
-                        .value(0)
-                        .expect("value")
-                };
-                let fd = (at(x0 + h) - at(x0 - h)) / (2.0 * h);
-                assert!(
-                    (r.gradient[i] - fd).abs() <= 1e-6 * scale,
-                    "d{out}/d{name}: exact {} vs central difference {fd}",
-                    r.gradient[i]
-                );
-            }
-        }
+        crate::common::assert_gradients_match_central_differences(&design, &req, 1e-4, 1e-6);
     }
 }
 

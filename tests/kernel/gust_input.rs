@@ -4,7 +4,7 @@
 //! both ways), its gradients are exact, and bad `[gust]` input names the
 //! field.
 
-use flexdyn::evaluate::{evaluate, Design, Output, Request};
+use flexdyn::evaluate::{Design, Output, Request};
 use flexdyn::model::{assemble, ModelKind};
 use flexdyn::vehicle::FileFormat;
 use flexdyn::Vehicle;
@@ -227,32 +227,9 @@ fn gust_gradients_match_finite_differences() {
     for (v, vars) in cases {
         let outs = Output::parse_list("B[q,w_gust],residue(q,w_gust,short_period)")
             .expect("outputs parse");
-        let design = Design::with_variables(v.clone(), vars).expect("variables exist");
-        let req = Request::new(ModelKind::Elastic, outs.clone()).jacobian();
-        let ev = evaluate(&design, &req).expect("evaluates");
-        for (k, out) in outs.iter().enumerate() {
-            let r = ev.result(k).expect("output has a value");
-            let scale = r.gradient.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            assert!(scale > 0.0, "{out}: zero gradient");
-            for (i, name) in vars.iter().enumerate() {
-                let x0 = design.values()[i];
-                let h = 1e-6 * x0.abs().max(1e-3);
-                let at = |x: f64| {
-                    let mut d = design.clone();
-                    d.set(name, x).expect("settable");
-                    let e = evaluate(&d, &Request::new(ModelKind::Elastic, vec![out.clone()]))
-                        .expect("evaluates");
-                    e.value(0).expect("value")
-                };
-                let fd = (at(x0 + h) - at(x0 - h)) / (2.0 * h);
-                assert!(
-                    (r.gradient[i] - fd).abs() <= 1e-6 * scale,
-                    "{} d{out}/d{name}: exact {} vs central difference {fd}",
-                    v.name,
-                    r.gradient[i]
-                );
-            }
-        }
+        let design = Design::with_variables(v, vars).expect("variables exist");
+        let req = Request::new(ModelKind::Elastic, outs).jacobian();
+        crate::common::assert_gradients_match_central_differences(&design, &req, 1e-6, 1e-6);
     }
 }
 

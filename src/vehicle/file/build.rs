@@ -126,24 +126,19 @@ fn build_gust(
     given: &mut Vec<String>,
     err: &impl Fn(&str, String) -> InputError,
 ) -> Result<Option<Control<f64>>, InputError> {
-    let gust_rows = |given: &[String]| -> Vec<usize> {
-        (0..n_modes)
-            .filter(|i| {
-                names::MODE
-                    .iter()
-                    .filter(|c| c.presence == Presence::Gust)
-                    .any(|c| given.contains(&format!("modes[{i}].{}", c.key)))
-            })
-            .collect()
-    };
+    // the modes' gust rows (`CQ_gust`): every (mode, key) the file gives
+    let keys: Vec<&str> = names::MODE
+        .iter()
+        .filter(|c| c.presence == Presence::Gust)
+        .map(|c| c.key)
+        .collect();
+    let cells = (0..n_modes).flat_map(|i| keys.iter().map(move |k| (i, *k)));
+    let given_cell =
+        |given: &[String], (i, k): (usize, &str)| given.contains(&format!("modes[{i}].{k}"));
     let Some(g) = raw else {
-        if let Some(i) = gust_rows(given).first() {
-            let key = names::MODE
-                .iter()
-                .find(|c| c.presence == Presence::Gust)
-                .map_or("", |c| c.key);
+        if let Some((i, k)) = cells.clone().find(|c| given_cell(given, *c)) {
             return Err(err(
-                &format!("modes[{i}].{key}"),
+                &format!("modes[{i}].{k}"),
                 "a gust coefficient without a [gust] table: give the gust input's CL, CD, CM in \
                  [gust] (they replace its default column), or leave it out"
                     .into(),
@@ -153,14 +148,9 @@ fn build_gust(
     };
     let missing = |path: &str| err(path, "missing (required in [gust])".into());
     let mut gust = gust_table(&g, given, &missing)?;
-    let with = gust_rows(given);
-    if let Some(i) = (0..n_modes).find(|i| !with.contains(i)) {
-        let key = names::MODE
-            .iter()
-            .find(|c| c.presence == Presence::Gust)
-            .map_or("", |c| c.key);
+    if let Some((i, k)) = cells.clone().find(|c| !given_cell(given, *c)) {
         return Err(err(
-            &format!("modes[{i}].{key}"),
+            &format!("modes[{i}].{k}"),
             "missing (required on every mode with a [gust] table: the gust column replaces the \
              default, its modal rows included)"
                 .into(),
