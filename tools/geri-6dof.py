@@ -3,8 +3,17 @@
 and the mode shapes already in studies/geri_schmidt.toml (standard library only).
 
 usage: python3 tools/geri-6dof.py > studies/geri_6dof.toml
+       python3 tools/geri-6dof.py --geometry > studies/geri_6dof_geometry.toml
+
+With --geometry: the same aircraft with its derivative tables derived from the
+planform and flap layout of studies/geri.toml (`derivatives = "geometry"`), the
+lateral rows the lattice gives included; Schmidt's values stay only where the
+planar lattice has nothing to say (side forces, sideslip, Cn_r, CD of the body
+axes). The thrust input is left out (every control is then a flap pair).
 """
-import json, math, os, re
+import json, math, os, re, sys
+
+GEOMETRY = "--geometry" in sys.argv[1:]
 
 root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 d = json.load(open(os.path.join(root, "studies/geri/geri.json")))
@@ -29,6 +38,110 @@ def g(x):
 def arr(xs):
     return "[" + ", ".join(g(x) for x in xs) + "]"
 
+
+def geometry_file():
+    """The geometry-derived variant (--geometry)."""
+    geri = open(os.path.join(root, "studies/geri.toml")).read()
+    # [geometry] of the longitudinal file, its comments and flaps, up to its controls
+    start = geri.index("# Planform [OL]")
+    end = geri.index("# Controls (symmetric pairs")
+    geometry = geri[start:end].rstrip() + "\n"
+    flaps = re.findall(r'\[\[geometry\.flaps\]\]\ncontrol = "(delta_\d)"[^\n]*\n(y_in = [^\n]*\ny_out = [^\n]*\nchord = [^\n]*)\n', geometry)
+    assert [f[0] for f in flaps] == ["delta_1", "delta_2", "delta_3", "delta_4"], flaps
+    pairs = ["L1-R1 body flap", "L2-R2 wing flap", "L3-R3 wing flap", "L4-R4 wing flap (outboard)"]
+    o = []
+    p = o.append
+    p(f"""# Geri six-DOF, GEOMETRY-DERIVED: the aircraft of studies/geri_6dof.toml with its
+# derivative tables derived by the aero layer from the planform and flap layout of
+# studies/geri.toml (derivatives = "geometry"), lateral rows included (docs/six-dof.md,
+# "Lateral derivatives from the geometry"). Written by tools/geri-6dof.py --geometry;
+# do not edit by hand.
+# Sources: [SD] = studies/geri/geri.json (Schmidt's coefficient set); [SM] = the FEM
+# mode shapes (studies/geri_schmidt.toml); [OL], [CV] as in studies/geri.toml.
+# From [SD] only what a planar lattice cannot give: the side forces, the sideslip
+# derivatives, Cn_r (profile drag and fin), the body-axis CD_alpha and CD_q. Schmidt's
+# thrust input is left out. Each flap pair appears twice under [geometry]: once for its
+# symmetric control delta_k, once for its antisymmetric control delta_ak.
+name = "Geri six-DOF (geometry)"
+description = "Geri (mAEWing1, FEM v5.2): six-DOF, derivatives from the planform and flap layout, 23 m/s, body axes at 2 deg"
+units = "us"
+elastic_rates = "per_V"   # [SD] elastic rates per (rate / V)
+
+[reference]
+area = {g(a['S'])}    # ft^2 [SD aeroProp.S]
+chord = {g(a['cbar'])}   # ft [SD aeroProp.cbar]
+span = {g(a['b'])}   # ft [SD aeroProp.b]
+
+[mass]
+mass = {g(m['m'])}   # slug [SD massProp.m]
+iyy = {g(m['Iyy'])}   # slug ft^2 [SD massProp.Iyy]
+ixx = {g(m['Ixx'])}   # slug ft^2 [SD massProp.Ixx]
+izz = {g(m['Izz'])}   # slug ft^2 [SD massProp.Izz]
+ixz = 0.0   # none in [SD]
+x_cg = {g((fem_cg["x_in"] + 15.55) / 12)}   # ft aft of the nose: FEM node 18888 [SM], as studies/geri_6dof.toml
+
+[flight]
+speed = {g(a['V'])}   # ft/s (23 m/s) [SD aeroProp.V]
+density = {g(a['rho'])}   # slug/ft^3 [SD aeroProp.rho]
+gravity = 32.17   # ft/s^2, as Schmidt's code [SD]
+
+[six_dof]
+axes = "body"
+alpha0_deg = {g(math.degrees(a['alpha']))}   # [SD aeroProp.alpha] (0.0349 rad)
+theta0_deg = 0.0
+altitude = true
+heading = false
+
+[lateral]   # [SD coeffdata]; Cl_p, Cl_r, Cn_p from the geometry
+CY_beta = {g(c['CY_beta'])}
+CY_p = {g(c['CY_p'])}
+CY_r = {g(c['CY_r'])}
+Cl_beta = {g(c['Cl_beta'])}
+Cn_beta = {g(c['Cn_beta'])}
+Cn_r = {g(c['Cn_r'])}
+
+[rigid]   # CL_alpha, CL_q, CM_alpha, CM_q from the geometry; body-axis CD = -CX [SD]
+CD_0 = 0.0   # none in [SD]
+CD_alpha = {g(-c['CX_alpha'])}
+CD_q = {g(-c['CX_q'])}
+
+""")
+    p(geometry)
+    for k, (_, edges) in enumerate(flaps):
+        p(f"""
+[[geometry.flaps]]
+control = "delta_a{k + 1}"   # {pairs[k]}, the same surface moved antisymmetrically
+{edges}""")
+    p("")
+    for k in range(4):
+        p(f"""[[controls]]
+name = "delta_{k + 1}"
+description = "{pairs[k]}, symmetric"
+""")
+    for k in range(4):
+        p(f"""[[controls]]   # [SD CY_Li]; Cl, Cn from the geometry
+name = "delta_a{k + 1}"
+description = "{pairs[k]}, antisymmetric (right trailing edge down)"
+symmetry = "antisymmetric"
+lateral = {{ CY = {g(c['CY_Li'][k])} }}
+""")
+    for i in range(6):
+        om = m["omega"][i]
+        p(f"""[[modes]]
+name = "FEM mode {i + 7}"
+frequency_hz = {g(om / (2 * math.pi))}   # omega = {om:.4f} rad/s [SD]
+damping = {g(m['zeta'][i])}   # [SD]
+generalized_mass = {g(1 / 12)}   # FEM inch normalization [SD]
+# [SD] CY_eta_i, CY_etadt_i, CQ_beta; roll_slope = -rx of FEM node 3000 [SM]
+lateral = {{ CY_eta = {g(c['CY_eta_i'][i])}, CY_etadot = {g(c['CY_etadt_i'][i])}, CQ_beta = {g(c['CQ_beta'][i])}, roll_slope = {g(roll[i])} }}
+# [SM] mode shape (full span; pitch slope at the centerline from its twist)
+""" + "\n".join(shapes[i]) + "\n")
+    print("\n".join(o))
+
+
+if GEOMETRY:
+    geometry_file()
+    sys.exit(0)
 
 out = []
 w = out.append

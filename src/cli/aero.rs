@@ -4,7 +4,7 @@
 
 use crate::aero::{apply, derivatives, AeroDerivatives, Options};
 use crate::study::Table;
-use crate::vehicle::names::{self, Coefficient, Presence};
+use crate::vehicle::names::{self, Coefficient};
 use crate::vehicle::{file::load_tabulated, DerivativeSource, Vehicle};
 use crate::Error;
 use serde_json::{json, Value};
@@ -127,9 +127,12 @@ fn to_json(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Valu
         "induced_drag": {"inputs": d.induced_drag.inputs, "H": h, "g": d.induced_drag.g, "c": d.induced_drag.c},
         "trim_alpha": d.trim_alpha,
         "lateral": {
+            "normalization": "moments by qbar S b; CQ_p, CQ_r by qbar S cbar; rates per p b/2V, r b/2V (the modes' etadot per the elastic-rate convention)",
             "Cl_p": d.rigid.roll_p,
-            "controls": d.controls.iter().map(|c| json!({"name": c.name, "Cl_antisymmetric": c.roll_antisymmetric})).collect::<Vec<_>>(),
-            "modes": d.modes.iter().map(|m| json!({"name": m.name, "Cl_eta": m.roll_eta, "Cl_etadot": m.roll_etadot, "CQ_p": m.cq_p})).collect::<Vec<_>>(),
+            "Cl_r": d.rigid.roll_r,
+            "Cn_p": d.rigid.yaw_p,
+            "controls": d.controls.iter().map(|c| json!({"name": c.name, "Cl_antisymmetric": c.roll_antisymmetric, "Cn_antisymmetric": c.yaw_antisymmetric})).collect::<Vec<_>>(),
+            "modes": d.modes.iter().map(|m| json!({"name": m.name, "Cl_eta": m.roll_eta, "Cl_etadot": m.roll_etadot, "Cn_eta": m.yaw_eta, "Cn_etadot": m.yaw_etadot, "CQ_p": m.cq_p, "CQ_r": m.cq_r})).collect::<Vec<_>>(),
         },
         "tabulated": cmp.iter().map(|c| json!({"name": c.name, "derived": c.derived, "tabulated": c.tabulated, "relative_difference": c.rel()})).collect::<Vec<_>>(),
     })
@@ -141,7 +144,7 @@ fn derived_rows(table: &[Coefficient], values: Vec<&f64>) -> serde_json::Map<Str
     table
         .iter()
         .zip(values)
-        .filter(|(c, _)| c.presence == Presence::Table)
+        .filter(|(c, _)| c.presence.derivable())
         .map(|(c, x)| (c.key.to_string(), json!(x)))
         .collect()
 }
@@ -150,7 +153,7 @@ fn derived_rows(table: &[Coefficient], values: Vec<&f64>) -> serde_json::Map<Str
 fn derived_keys(table: &[Coefficient]) -> impl Iterator<Item = String> + '_ {
     table
         .iter()
-        .filter(|c| c.presence == Presence::Table)
+        .filter(|c| c.presence.derivable())
         .map(|c| c.key.to_string())
 }
 
@@ -175,19 +178,26 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
     let r = &d.rigid;
     let t = Table {
         header: derived_keys(names::RIGID)
-            .chain(["Cl_p".to_string()])
+            .chain(["Cl_p", "Cl_r", "Cn_p"].map(String::from))
             .collect(),
         rows: vec![names::RIGID
             .iter()
             .zip(v.rigid.coefficients())
-            .filter(|(c, _)| c.presence == Presence::Table)
+            .filter(|(c, _)| c.presence.derivable())
             .map(|(_, x)| f(*x))
-            .chain([r.roll_p.map_or("-".into(), f)])
+            .chain([r.roll_p, r.roll_r, r.yaw_p].map(|x| x.map_or("-".into(), f)))
             .collect()],
     };
     s.push_str(&format!("Rigid\n{}\n\n", t.to_text()));
     let t = Table {
-        header: ["control", "CL", "CM", "CD (trim)", "Cl (antisym.)"]
+        header: [
+            "control",
+            "CL",
+            "CM",
+            "CD (trim)",
+            "Cl (antisym.)",
+            "Cn (antisym.)",
+        ]
             .map(String::from)
             .to_vec(),
         rows: d
@@ -200,19 +210,21 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
                     f(c.cm),
                     format!("{:.5}", c.cd),
                     c.roll_antisymmetric.map_or("-".into(), f),
+                    c.yaw_antisymmetric.map_or("-".into(), |x| format!("{x:.5}")),
                 ]
             })
             .collect(),
     };
     s.push_str(&format!(
-        "Controls (CD: induced drag at the rigid trim alpha {:.4} rad)\n{}\n\n",
+        "Controls (CD: induced drag at the rigid trim alpha {:.4} rad; antisymmetric: right trailing \
+         edge down, Cn the yawing moment of induced drag there)\n{}\n\n",
         d.trim_alpha,
         t.to_text()
     ));
     let t = Table {
         header: std::iter::once("mode".to_string())
             .chain(derived_keys(names::MODE))
-            .chain(["Cl_eta".to_string(), "pitch_slope".to_string()])
+            .chain(["Cl_eta", "Cn_eta", "pitch_slope"].map(String::from))
             .collect(),
         rows: d
             .modes
@@ -224,10 +236,14 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
                         names::MODE
                             .iter()
                             .zip(vm.coefficients())
-                            .filter(|(c, _)| c.presence == Presence::Table)
+                            .filter(|(c, _)| c.presence.derivable())
                             .map(|(_, x)| f(*x)),
                     )
-                    .chain([f(m.roll_eta), f(m.pitch_slope)])
+                    .chain([
+                        f(m.roll_eta),
+                        m.yaw_eta.map_or("-".into(), |x| format!("{x:.5}")),
+                        f(m.pitch_slope),
+                    ])
                     .collect()
             })
             .collect(),

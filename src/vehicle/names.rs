@@ -81,11 +81,24 @@ pub enum Presence {
     /// derived from the geometry otherwise (for a control or a
     /// `CQ_delta` entry: when the control is a flap of the geometry).
     Table,
+    /// Optional, 0 when absent, with `derivatives = "tables"`; derived
+    /// from the geometry otherwise (the lateral rows of a six-DOF file that
+    /// the lattice gives: rolling moments, the yawing moments of induced
+    /// drag, the modes' roll- and yaw-rate generalized forces).
+    TableZero,
     /// Optional, 0 when absent; never derived.
     Zero,
     /// Required when the file has a `[gust]` table (the gust input's
     /// coefficients, which replace its default column), absent otherwise.
     Gust,
+}
+
+impl Presence {
+    /// Whether the aero layer derives the row from a geometry
+    /// ([`Presence::Table`] or [`Presence::TableZero`]).
+    pub fn derivable(self) -> bool {
+        matches!(self, Presence::Table | Presence::TableZero)
+    }
 }
 
 /// Which matrices of the linear model a coefficient can reach.
@@ -210,10 +223,10 @@ macro_rules! lateral_table {
             (cy_p, CY_p, PerPhat, Zero, A, "side force due to roll rate"),
             (cy_r, CY_r, PerPhat, Zero, A, "side force due to yaw rate"),
             (croll_beta, Cl_beta, PerRad, Required, A, "rolling moment due to sideslip (dihedral effect)"),
-            (croll_p, Cl_p, PerPhat, Required, A, "roll damping"),
-            (croll_r, Cl_r, PerPhat, Zero, A, "rolling moment due to yaw rate"),
+            (croll_p, Cl_p, PerPhat, Table, A, "roll damping"),
+            (croll_r, Cl_r, PerPhat, TableZero, A, "rolling moment due to yaw rate"),
             (cn_beta, Cn_beta, PerRad, Required, A, "yawing moment due to sideslip (weathercock stability)"),
-            (cn_p, Cn_p, PerPhat, Zero, A, "yawing moment due to roll rate"),
+            (cn_p, Cn_p, PerPhat, TableZero, A, "yawing moment due to roll rate"),
             (cn_r, Cn_r, PerPhat, Required, A, "yaw damping"),
         }
     };
@@ -225,8 +238,8 @@ macro_rules! control_lateral_table {
     ($view:ident) => {
         $view! {
             (cy, CY, PerRad, Zero, B, "side force due to deflection"),
-            (croll, Cl, PerRad, Zero, B, "rolling moment due to deflection"),
-            (cn, Cn, PerRad, Zero, B, "yawing moment due to deflection"),
+            (croll, Cl, PerRad, TableZero, B, "rolling moment due to deflection"),
+            (cn, Cn, PerRad, TableZero, B, "yawing moment due to deflection"),
         }
     };
 }
@@ -241,13 +254,13 @@ macro_rules! mode_lateral_table {
         $view! {
             (cy_eta, CY_eta, PerEta, Zero, A, "side force due to the modal displacement"),
             (cy_etadot, CY_etadot, ElasticRate, Zero, A, "side force due to the modal rate"),
-            (croll_eta, Cl_eta, PerEta, Zero, A, "rolling moment due to the modal displacement"),
-            (croll_etadot, Cl_etadot, ElasticRate, Zero, A, "rolling moment due to the modal rate"),
-            (cn_eta, Cn_eta, PerEta, Zero, A, "yawing moment due to the modal displacement"),
-            (cn_etadot, Cn_etadot, ElasticRate, Zero, A, "yawing moment due to the modal rate"),
+            (croll_eta, Cl_eta, PerEta, TableZero, A, "rolling moment due to the modal displacement"),
+            (croll_etadot, Cl_etadot, ElasticRate, TableZero, A, "rolling moment due to the modal rate"),
+            (cn_eta, Cn_eta, PerEta, TableZero, A, "yawing moment due to the modal displacement"),
+            (cn_etadot, Cn_etadot, ElasticRate, TableZero, A, "yawing moment due to the modal rate"),
             (cq_beta, CQ_beta, PerRad, Zero, A, "generalized force due to sideslip (by qbar S b)"),
-            (cq_p, CQ_p, ElasticRate, Zero, A, "generalized force due to roll rate (by qbar S b)"),
-            (cq_r, CQ_r, ElasticRate, Zero, A, "generalized force due to yaw rate (by qbar S b)"),
+            (cq_p, CQ_p, ElasticRate, TableZero, A, "generalized force due to roll rate (by qbar S b)"),
+            (cq_r, CQ_r, ElasticRate, TableZero, A, "generalized force due to yaw rate (by qbar S b)"),
             (roll_slope, roll_slope, RadPerEta, Zero, C, "roll rotation at the centerbody sensor, right wing down positive (the p_cb output)"),
         }
     };
@@ -493,6 +506,7 @@ pub fn markdown_tables() -> String {
             let presence = match c.presence {
                 Presence::Required => "required",
                 Presence::Table => "required unless derived from `[geometry]`",
+                Presence::TableZero => "optional, 0; derived from `[geometry]` when it derives",
                 Presence::Zero => "optional, 0",
                 Presence::Gust => "with `[gust]` only, then required",
             };

@@ -214,13 +214,13 @@ impl DerivedMask {
             return false;
         }
         let flap = |j: usize| self.flap_control.get(j).copied().unwrap_or(false);
-        // the table rows the aero layer derives ([`Presence::Table`]); those
-        // of a control, or over the controls, only for a flap's control
-        let table = || {
-            super::names::coefficient(path)
-                .is_some_and(|c| c.presence == super::names::Presence::Table)
-        };
+        // the table rows the aero layer derives ([`Presence::derivable`]);
+        // those of a control, or over the controls, only for a flap's
+        // control (every longitudinal row of a flap's control; of its
+        // lateral table the moments, not the side force)
+        let table = || super::names::coefficient(path).is_some_and(|c| c.presence.derivable());
         match path {
+            Control(j, f) if f.starts_with(super::names::LATERAL_PREFIX) => flap(j) && table(),
             Control(j, _) => flap(j),
             Mode(i, "pitch_slope") => self.pitch_from_shape.get(i).copied().unwrap_or(false),
             ModeEntry(_, _, j) if super::names::over_controls(path) => table() && flap(j),

@@ -13,6 +13,7 @@ mod aero_closed_forms;
 mod aero_consistency;
 mod aero_convergence;
 mod aero_gradients;
+mod aero_lateral;
 mod blend;
 mod eigen_kernel;
 mod evaluate;

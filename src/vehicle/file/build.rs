@@ -21,7 +21,7 @@ fn take(
             Ok(v)
         }
         (None, Presence::Table) if derived => Ok(0.0),
-        (None, Presence::Zero) => Ok(0.0),
+        (None, Presence::Zero | Presence::TableZero) => Ok(0.0),
         // checked against the [gust] table by `build_gust`
         (None, Presence::Gust) => Ok(0.0),
         (None, _) => Err(missing(&path)),
@@ -167,6 +167,7 @@ fn build_gust(
                 t,
                 "gust.lateral.",
                 given,
+                false,
                 &|p: &str| err(p, "missing (required in [gust].lateral)".into()),
             )?),
             (None, true) => Some(crate::vehicle::ControlLateral::zero()),
@@ -237,6 +238,7 @@ macro_rules! lateral_builder {
             t: $file_ty,
             prefix: &str,
             given: &mut Vec<String>,
+            derive: bool,
             missing: &impl Fn(&str) -> InputError,
         ) -> Result<crate::vehicle::$ty<f64>, InputError> {
             Ok(crate::vehicle::$ty {
@@ -245,7 +247,7 @@ macro_rules! lateral_builder {
                     format!(concat!("{}", stringify!($key)), prefix),
                     t.$key,
                     Presence::$presence,
-                    false,
+                    derive,
                     missing,
                 )?,)*
             })
@@ -279,10 +281,14 @@ struct SixDofParts {
     )>,
 }
 
+/// `derive`: the file derives its tables from its geometry, whose flaps
+/// drive the controls `flap_controls` (their lateral rows are derived too).
 fn six_dof_parts(
     raw: &mut FileVehicle,
     given: &mut Vec<String>,
     err: &impl Fn(&str, String) -> InputError,
+    derive: bool,
+    flap_controls: &[String],
 ) -> Result<Option<SixDofParts>, InputError> {
     use crate::vehicle::{Axes, ControlLateral, ModeLateral, SixDof};
     let Some(sd) = raw.six_dof.take() else {
@@ -333,7 +339,7 @@ fn six_dof_parts(
                 .into(),
         ));
     };
-    let lateral = build_lateral(lat, "lateral.", given, &missing6)?;
+    let lateral = build_lateral(lat, "lateral.", given, derive, &missing6)?;
     let (Some(ixx), Some(izz)) = (raw.mass.ixx, raw.mass.izz) else {
         let key = if raw.mass.ixx.is_none() { "ixx" } else { "izz" };
         return Err(missing6(&format!("mass.{key}")));
@@ -386,9 +392,12 @@ fn six_dof_parts(
     for (j, c) in raw.controls.iter_mut().enumerate() {
         let symmetry = c.symmetry.unwrap_or_default();
         let path = format!("controls[{j}]");
+        let flap = derive && flap_controls.contains(&c.name);
         let lat = match c.lateral.take() {
-            Some(t) => build_control_lateral(t, &format!("{path}.lateral."), given, &missing6)?,
-            None if symmetry != crate::vehicle::Symmetry::Symmetric => {
+            Some(t) => {
+                build_control_lateral(t, &format!("{path}.lateral."), given, flap, &missing6)?
+            }
+            None if symmetry != crate::vehicle::Symmetry::Symmetric && !flap => {
                 return Err(err(
                     &format!("{path}.lateral"),
                     format!(
@@ -405,7 +414,13 @@ fn six_dof_parts(
     let mut modes = Vec::with_capacity(raw.modes.len());
     for (i, m) in raw.modes.iter_mut().enumerate() {
         let lat = match m.lateral.take() {
-            Some(t) => build_mode_lateral(t, &format!("modes[{i}].lateral."), given, &missing6)?,
+            Some(t) => build_mode_lateral(
+                t,
+                &format!("modes[{i}].lateral."),
+                given,
+                derive,
+                &missing6,
+            )?,
             None => ModeLateral::zero(),
         };
         modes.push((m.symmetry, lat));
@@ -595,7 +610,12 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         " (or a [geometry] section to derive it from)"
     };
     let mut given: Vec<String> = Vec::new();
-    let six = six_dof_parts(&mut raw, &mut given, &err)?;
+    let flap_controls: Vec<String> = raw
+        .geometry
+        .as_ref()
+        .map(|g| g.flaps.iter().map(|f| f.control.clone()).collect())
+        .unwrap_or_default();
+    let six = six_dof_parts(&mut raw, &mut given, &err, derive, &flap_controls)?;
     if let Some(g) = raw.flight.gravity {
         if !(g.is_finite() && g > 0.0) {
             return Err(err(
@@ -605,11 +625,6 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         }
     }
     let missing = |path: &str| err(path, format!("missing (required{why})"));
-    let flap_controls: Vec<String> = raw
-        .geometry
-        .as_ref()
-        .map(|g| g.flaps.iter().map(|f| f.control.clone()).collect())
-        .unwrap_or_default();
     let mut controls: Vec<Control<f64>> = Vec::with_capacity(raw.controls.len());
     for (j, c) in raw.controls.into_iter().enumerate() {
         let flap = derive && flap_controls.contains(&c.name);
