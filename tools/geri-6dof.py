@@ -46,6 +46,13 @@ def geometry_file():
     start = geri.index("# Planform [OL]")
     end = geri.index("# Controls (symmetric pairs")
     geometry = geri[start:end].rstrip() + "\n"
+    # twice the longitudinal file's strips: a flap edge's derivative jumps where
+    # it crosses a strip boundary (the coverage is linear in each strip), by
+    # an amount that halves with the strip width; the roll placement study
+    # moves the edges continuously (studies/geri_roll_placement.toml)
+    assert "panels = { spanwise = 24, chordwise = 8 }" in geometry
+    geometry = geometry.replace("panels = { spanwise = 24, chordwise = 8 }",
+                                "panels = { spanwise = 48, chordwise = 8 }   # 24 in studies/geri.toml: finer for moving edges")
     flaps = re.findall(r'\[\[geometry\.flaps\]\]\ncontrol = "(delta_\d)"[^\n]*\n(y_in = [^\n]*\ny_out = [^\n]*\nchord = [^\n]*)\n', geometry)
     assert [f[0] for f in flaps] == ["delta_1", "delta_2", "delta_3", "delta_4"], flaps
     pairs = ["L1-R1 body flap", "L2-R2 wing flap", "L3-R3 wing flap", "L4-R4 wing flap (outboard)"]

@@ -370,9 +370,16 @@ pub fn derivatives_with<T: Scalar>(
     let v = veh.flight.speed.clone();
     let qbar = veh.density() * v.clone() * v * 0.5;
     let trim_alpha = veh.weight() / (qbar * r.area.clone()) / cl_alpha.clone();
-    let lateral = opts
-        .lateral
-        .then(|| lateral_inputs(&solved, &control_loads, &alpha, &trim_alpha, &r.area, &r.span));
+    let lateral = opts.lateral.then(|| {
+        lateral_inputs(
+            &solved,
+            &control_loads,
+            &alpha,
+            &trim_alpha,
+            &r.area,
+            &r.span,
+        )
+    });
     // coefficients
     let roll_of = |l: &Loading<T>| roll(l, &lat.strip_y, &norm);
     let rigid = RigidDerivatives {
@@ -539,7 +546,10 @@ fn lateral_inputs<T: Scalar>(
     // / b`): the trim incidence's normalwash scales with it, and so does
     // the Kutta-Joukowski force `rho (V - r y) Gamma` of the trim
     // circulation.
-    let ta: Vec<T> = ar.iter().map(|x| -(x.clone() * trim_alpha.clone())).collect();
+    let ta: Vec<T> = ar
+        .iter()
+        .map(|x| -(x.clone() * trim_alpha.clone()))
+        .collect();
     let mut r = solved.loading(&Incidence::Strips {
         a_r: ta.clone(),
         b_r: zeros(),

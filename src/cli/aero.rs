@@ -198,8 +198,8 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
             "Cl (antisym.)",
             "Cn (antisym.)",
         ]
-            .map(String::from)
-            .to_vec(),
+        .map(String::from)
+        .to_vec(),
         rows: d
             .controls
             .iter()
@@ -210,7 +210,8 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
                     f(c.cm),
                     format!("{:.5}", c.cd),
                     c.roll_antisymmetric.map_or("-".into(), f),
-                    c.yaw_antisymmetric.map_or("-".into(), |x| format!("{x:.5}")),
+                    c.yaw_antisymmetric
+                        .map_or("-".into(), |x| format!("{x:.5}")),
                 ]
             })
             .collect(),

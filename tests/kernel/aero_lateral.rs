@@ -76,18 +76,33 @@ fn elliptic_wing_roll_and_yaw_rates_match_lifting_line_theory() {
 #[test]
 fn aileron_yaw_is_adverse_and_proportional_to_the_trim_lift() {
     let flap = "[[geometry.flaps]]\ncontrol = \"ail\"\ny_in = 3.0\ny_out = 4.5\nchord_fraction = 0.25\n[[controls]]\nname = \"ail\"\n";
-    let wing = wing_file(&[(0.0, 0.0, 1.2), (5.0, 0.3, 0.6)], 1.0, 0.25, (20, 6), flap);
+    let wing = wing_file(
+        &[(0.0, 0.0, 1.2), (5.0, 0.3, 0.6)],
+        1.0,
+        0.25,
+        (20, 6),
+        flap,
+    );
     let d1 = lateral(&vehicle(&wing));
     let d2 = lateral(&vehicle(&wing.replace("mass = 1.0", "mass = 2.0")));
     let (c1, c2) = (&d1.controls[0], &d2.controls[0]);
-    let (cl1, cn1) = (c1.roll_antisymmetric.unwrap(), c1.yaw_antisymmetric.unwrap());
+    let (cl1, cn1) = (
+        c1.roll_antisymmetric.unwrap(),
+        c1.yaw_antisymmetric.unwrap(),
+    );
     assert!(cl1 < 0.0 && cn1 > 0.0, "Cl {cl1}, Cn {cn1}");
     assert!((d2.trim_alpha / d1.trim_alpha - 2.0).abs() < 1e-12);
     assert!((c2.yaw_antisymmetric.unwrap() / cn1 - 2.0).abs() < 1e-10);
     assert_eq!(c2.roll_antisymmetric.unwrap(), cl1);
     // the symmetric half-span shape of a mode neither rolls nor yaws
     let mode = "[[modes]]\nname = \"bend\"\nfrequency_hz = 5.0\ndamping = 0.02\ngeneralized_mass = 1.0\nshape.y = [0.0, 5.0]\nshape.x_axis = [0.3, 0.5]\nshape.plunge = [0.0, 1.0]\nshape.twist = [0.0, 0.2]\n";
-    let with_mode = wing_file(&[(0.0, 0.0, 1.2), (5.0, 0.3, 0.6)], 1.0, 0.25, (20, 6), mode);
+    let with_mode = wing_file(
+        &[(0.0, 0.0, 1.2), (5.0, 0.3, 0.6)],
+        1.0,
+        0.25,
+        (20, 6),
+        mode,
+    );
     let m = &lateral(&vehicle(&with_mode)).modes[0];
     assert_eq!(m.roll_eta, 0.0);
     assert_eq!(m.roll_etadot, 0.0);
@@ -180,8 +195,62 @@ fn lateral_outputs_are_differentiable_in_the_flap_layout() {
 fn a_flap_of_a_single_surface_control_is_an_error_naming_it() {
     let text = std::fs::read_to_string(root("studies/geri_6dof_geometry.toml")).unwrap();
     let bad = text.replacen("symmetry = \"antisymmetric\"", "symmetry = \"single\"", 1);
-    let e = flexdyn::parse("x.toml", &bad, None).unwrap_err().to_string();
+    let e = flexdyn::parse("x.toml", &bad, None)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("controls[4].symmetry"), "{e}");
     assert!(e.contains("left/right pair"), "{e}");
 }
 
+/// `flexdyn optimize studies/geri_roll_placement.toml` converges, its
+/// optimum is feasible (layout rules; reversal and flutter above their
+/// bounds), and no layout of a 41 x 41 grid over the same feasible set
+/// (outboard wing, size 0.3 to 1.149 ft) has more roll power than it by more
+/// than the grid's own resolution allows (0.1 % of the roll power: the
+/// optimum lies between grid points; the grid's best is within 0.1 % above).
+#[test]
+fn roll_placement_study_converges_to_the_grid_search_optimum() {
+    use flexdyn::study::optimize::{optimize_study, RunOptions};
+    let s = flexdyn::study::load("studies/geri_roll_placement.toml").unwrap();
+    let (results, _) = optimize_study(&s, RunOptions::default()).unwrap();
+    let doc = results.optimize.as_ref().unwrap();
+    assert_eq!(doc.status, "converged");
+    let (yi, yo) = (doc.variables[0].value, doc.variables[1].value);
+    assert!(yi >= 3.0 - 1e-9 && yo <= 5.01148 + 1e-9);
+    let size = yo - yi;
+    assert!((0.3 - 1e-9..=1.149 + 1e-9).contains(&size), "{size}");
+    let best = doc.objective.final_value;
+    let vars = ["geometry.flaps[7].y_in", "geometry.flaps[7].y_out"];
+    let mut d = Design::with_variables(geri_geometry(), &vars).unwrap();
+    let power = |d: &Design| {
+        flexdyn::evaluate::evaluate(
+            d,
+            &Request::new(
+                ModelKind::Elastic,
+                vec![Output::parse_list("roll_power(delta_a4)").unwrap()[0].clone()],
+            ),
+        )
+        .unwrap()
+        .value(0)
+        .unwrap()
+    };
+    d.set_values(&[yi, yo]).unwrap();
+    assert!((power(&d) - best).abs() <= 1e-12 * best.abs());
+    let mut grid_best = f64::INFINITY;
+    for i in 0..=40 {
+        for j in 0..=40 {
+            let a = 3.0 + (5.01148 - 0.3 - 3.0) * i as f64 / 40.0;
+            let w = 0.3 + (1.149 - 0.3) * j as f64 / 40.0;
+            if a + w > 5.01148 {
+                continue;
+            }
+            d.set_values(&[a, a + w]).unwrap();
+            grid_best = grid_best.min(power(&d));
+        }
+    }
+    assert!(
+        best <= grid_best + 1e-3 * best.abs(),
+        "optimum {best}, grid {grid_best}"
+    );
+    assert!(best < -0.29, "{best}");
+}

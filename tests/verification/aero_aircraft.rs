@@ -468,3 +468,63 @@ fn maewing2_planform_lift_slope() {
         assert!(w[1].cl < w[0].cl, "TE2-TE5 lift decreases outboard");
     }
 }
+
+/// The lateral rows of Geri's six-DOF geometry file (the lattice's
+/// antisymmetric half, `studies/geri_6dof_geometry.toml`) beside Schmidt's
+/// set, in the six-DOF file's conventions (moments by `qbar S b`, rates
+/// per `p b / 2V`; the modes' `CQ_p` per `p / V` by `qbar S b`). Schmidt's
+/// positive antisymmetric deflection rolls right wing down (`Cl_Li > 0`),
+/// the lattice's (right trailing edge down) left: his `Cl_Li`, `Cn_Li`
+/// are compared with their negatives. Bands pinned on the measured table
+/// (docs/six-dof.md): roll damping within 15 %, the wing pairs' rolling
+/// moments within 15 %, the antisymmetric wing-bending mode's (FEM mode 8)
+/// `Cl_eta` and `CQ_p` within 30 %; the yawing moments are small numbers of
+/// either sign in his set (proverse aileron yaw), the lattice's are the
+/// induced-drag ones (adverse), and `Cl_r` is 4x his: printed, not pinned.
+#[test]
+fn geri_lateral_rows_from_the_geometry_against_schmidt() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/geri_6dof_geometry.toml"
+    );
+    let v = flexdyn::load(path).unwrap();
+    let sd = v.six_dof.as_ref().unwrap();
+    let s = &schmidt()["coeffdata"];
+    let x = |k: &str| s[k].as_f64().unwrap();
+    let xi = |k: &str, i: usize| s[k][i].as_f64().unwrap();
+    let mut rows = vec![
+        ("Cl_p".to_string(), sd.lateral.croll_p, x("Cl_p")),
+        ("Cl_r".into(), sd.lateral.croll_r, x("Cl_r")),
+        ("Cn_p".into(), sd.lateral.cn_p, x("Cn_p")),
+    ];
+    for k in 0..4 {
+        let c = &v.controls[v.control_index(&format!("delta_a{}", k + 1)).unwrap()];
+        let l = c.lateral.as_ref().unwrap();
+        rows.push((format!("Cl_{}", c.name), l.croll, -xi("Cl_Li", k)));
+        rows.push((format!("Cn_{}", c.name), l.cn, -xi("Cn_Li", k)));
+    }
+    for (i, m) in v.modes.iter().enumerate() {
+        let l = m.lateral.as_ref().unwrap();
+        rows.push((format!("Cl_eta_{}", i + 1), l.croll_eta, xi("Cl_eta_i", i)));
+        rows.push((
+            format!("Cl_etadot_{}", i + 1),
+            l.croll_etadot,
+            xi("Cl_etadt_i", i),
+        ));
+        rows.push((format!("CQ_p_{}", i + 1), l.cq_p, xi("CQ_p", i)));
+    }
+    println!("| coefficient | Schmidt | geometry | diff |\n|---|---|---|---|");
+    for (n, a, s) in &rows {
+        println!("| {n} | {s:.4} | {a:.4} | {:+.0} % |", 100.0 * rel(*a, *s));
+    }
+    let band = |n: &str, b: f64| {
+        let (a, s) = get(&rows, n);
+        assert!(rel(a, s).abs() < b, "{n}: {a} vs Schmidt {s}");
+    };
+    band("Cl_p", 0.15);
+    for n in ["Cl_delta_a2", "Cl_delta_a3", "Cl_delta_a4"] {
+        band(n, 0.15);
+    }
+    band("Cl_eta_2", 0.3);
+    band("CQ_p_2", 0.3);
+}

@@ -6,6 +6,7 @@
 //! `planform_final.svg`), drawn by [`crate::report::flap_layout`].
 
 use super::error::OptimizeStudyError;
+use crate::analysis::AnalysisError;
 use crate::evaluate::flap::{flap_residues, residue_modes, RESIDUE_OUTPUT};
 use crate::model::ModelKind;
 use crate::report::flap_layout::residue_bars;
@@ -83,6 +84,25 @@ pub fn layout_doc(
         let (Some(f0), Some(f1)) = (g0.flaps.get(k), g1.flaps.get(k)) else {
             continue;
         };
+        // the modes both designs have (a pair may split into real roots on
+        // the way: `short_period_a`, `short_period_b`)
+        let mut modes = modes.clone();
+        let mut kept = Vec::with_capacity(modes.len());
+        for m in modes.drain(..) {
+            let one = std::slice::from_ref(&m);
+            let mut both = true;
+            for (v, c) in [(start, &f0.control), (end, &f1.control)] {
+                match flap_residues(v, model, c, one) {
+                    Ok(_) => {}
+                    Err(AnalysisError::UnknownName { what: "mode", .. }) => both = false,
+                    Err(e) => return Err(chart_err(c, e)),
+                }
+            }
+            if both {
+                kept.push(m);
+            }
+        }
+        let modes = kept;
         let before = flap_residues(start, model, &f0.control, &modes)
             .map_err(|e| chart_err(&f0.control, e))?;
         let after = flap_residues(end, model, &f1.control, &modes)

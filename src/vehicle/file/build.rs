@@ -414,13 +414,9 @@ fn six_dof_parts(
     let mut modes = Vec::with_capacity(raw.modes.len());
     for (i, m) in raw.modes.iter_mut().enumerate() {
         let lat = match m.lateral.take() {
-            Some(t) => build_mode_lateral(
-                t,
-                &format!("modes[{i}].lateral."),
-                given,
-                derive,
-                &missing6,
-            )?,
+            Some(t) => {
+                build_mode_lateral(t, &format!("modes[{i}].lateral."), given, derive, &missing6)?
+            }
             None => ModeLateral::zero(),
         };
         modes.push((m.symmetry, lat));
