@@ -104,6 +104,16 @@ fn kernel<T: Scalar>(y: &T, e0: &T, e1: &T) -> T {
     (T::one() / (y.clone() - e1.clone()) - T::one() / (y.clone() - e0.clone())) / (2.0 * PI)
 }
 
+/// The kinematic incidence of a motion input, `a + b x` on each right
+/// (`a_r`, `b_r`) and left (`a_l`, `b_l`) strip.
+#[derive(Debug, Clone, Copy)]
+pub struct Motion<'a, T> {
+    pub a_r: &'a [T],
+    pub b_r: &'a [T],
+    pub a_l: &'a [T],
+    pub b_l: &'a [T],
+}
+
 /// The yawing moment of induced drag, linearized about a reference (trim)
 /// loading: the lateral counterpart of [`quadratic_form`].
 ///
@@ -173,10 +183,9 @@ impl<T: Scalar> YawForm<T> {
         }
     }
 
-    /// `Cn` of an input loading; `motion`: its kinematic incidence
-    /// `(a_r, b_r, a_l, b_l)` (`a + b x` on each strip) when the input is
-    /// a motion.
-    pub fn yaw(&self, input: &Loading<T>, motion: Option<(&[T], &[T], &[T], &[T])>) -> T {
+    /// `Cn` of an input loading; `motion`: its kinematic incidence when
+    /// the input is a motion.
+    pub fn yaw(&self, input: &Loading<T>, motion: Option<Motion<'_, T>>) -> T {
         let ns = self.y.len();
         // the antisymmetric part of the input's circulation
         let ga: Vec<T> = (0..ns)
@@ -191,9 +200,9 @@ impl<T: Scalar> YawForm<T> {
                 .sum();
             let mut d = -(self.dy[k].clone()
                 * (ga[k].clone() * self.w0[k].clone() + self.g0[k].clone() * wa));
-            if let Some((a_r, b_r, a_l, b_l)) = motion {
-                let a = (a_r[k].clone() - a_l[k].clone()) * 0.5;
-                let b = (b_r[k].clone() - b_l[k].clone()) * 0.5;
+            if let Some(m) = &motion {
+                let a = (m.a_r[k].clone() - m.a_l[k].clone()) * 0.5;
+                let b = (m.b_r[k].clone() - m.b_l[k].clone()) * 0.5;
                 d -= a * self.lift0[k].clone() + b * self.moment0[k].clone();
             }
             // right strip and its mirror: y D_r - y D_l = 2 y D_r

@@ -27,6 +27,7 @@ pub use virtual_work::Loading;
 
 use crate::vehicle::{AeroMethod, RateConvention, Symmetry, Vehicle};
 use crate::Scalar;
+use induced_drag::Motion;
 use loading::Incidence;
 use thiserror::Error;
 use virtual_work::{Norm, ShapeAtStrips};
@@ -390,7 +391,7 @@ pub fn derivatives_with<T: Scalar>(
         roll_r: lateral.as_ref().map(|l| roll_of(&l.r)),
         yaw_p: lateral.as_ref().map(|l| {
             let (a_r, b_r, a_l, b_l) = &l.p_incidence;
-            l.yaw.yaw(&l.p, Some((a_r, b_r, a_l, b_l)))
+            l.yaw.yaw(&l.p, Some(Motion { a_r, b_r, a_l, b_l }))
         }),
         cl_alpha: cl_alpha.clone(),
     };
@@ -465,7 +466,7 @@ pub fn derivatives_with<T: Scalar>(
                 yaw_eta: lateral.as_ref().map(|l| l.yaw.yaw(&eta_l[i], None)),
                 yaw_etadot: lateral.as_ref().map(|l| {
                     let (a_r, b_r, a_l, b_l) = &rate_incidence[i];
-                    l.yaw.yaw(&etadot_l[i], Some((a_r, b_r, a_l, b_l))) * rate.clone()
+                    l.yaw.yaw(&etadot_l[i], Some(Motion { a_r, b_r, a_l, b_l })) * rate.clone()
                 }),
                 pitch_slope: ShapeAtStrips::centerline_twist(shape_list[i]),
             }
@@ -556,11 +557,11 @@ fn lateral_inputs<T: Scalar>(
         a_l: neg(&ta),
         b_l: zeros(),
     });
-    for k in 0..ns {
-        r.lift_r[k] -= ar[k].clone() * trim.lift_r[k].clone();
-        r.lift_l[k] += ar[k].clone() * trim.lift_l[k].clone();
-        r.moment_r[k] -= ar[k].clone() * trim.moment_r[k].clone();
-        r.moment_l[k] += ar[k].clone() * trim.moment_l[k].clone();
+    for (k, s) in ar.iter().enumerate() {
+        r.lift_r[k] -= s.clone() * trim.lift_r[k].clone();
+        r.lift_l[k] += s.clone() * trim.lift_l[k].clone();
+        r.moment_r[k] -= s.clone() * trim.moment_r[k].clone();
+        r.moment_l[k] += s.clone() * trim.moment_l[k].clone();
     }
     let yaw = induced_drag::YawForm::new(lat, &trim, area, span);
     LateralInputs {
