@@ -33,41 +33,12 @@ use nalgebra::DMatrix;
 /// of the form `nz(..)`, an error when it is but does not read as
 /// `nz(x=<number>,y=<number>)`.
 pub fn parse(name: &str) -> Option<Result<Accelerometer, ModelError>> {
-    let inner = name.trim().strip_prefix("nz(")?.strip_suffix(')');
-    let bad = || ModelError::Accelerometer {
-        name: name.to_string(),
-        reason: "expected nz(x=<length>,y=<length>): x aft of the centre of gravity, y to the \
-                 right, in the file's length unit"
-            .into(),
-    };
-    let Some(inner) = inner else {
-        return Some(Err(bad()));
-    };
-    let (mut x, mut y) = (None, None);
-    for part in inner.split(',') {
-        let Some((key, value)) = part.split_once('=') else {
-            return Some(Err(bad()));
-        };
-        let Ok(v) = value.trim().parse::<f64>() else {
-            return Some(Err(bad()));
-        };
-        if !v.is_finite() {
-            return Some(Err(bad()));
-        }
-        match key.trim() {
-            "x" if x.is_none() => x = Some(v),
-            "y" if y.is_none() => y = Some(v),
-            _ => return Some(Err(bad())),
-        }
-    }
-    match (x, y) {
-        (Some(x), Some(y)) => Some(Ok(Accelerometer {
+    Accelerometer::parse(name).map(|r| {
+        r.map_err(|reason| ModelError::Accelerometer {
             name: name.to_string(),
-            x,
-            y,
-        })),
-        _ => Some(Err(bad())),
-    }
+            reason,
+        })
+    })
 }
 
 /// `veh` with the accelerometers that `names` ask for (those of the form

@@ -14,7 +14,7 @@
 //!
 //! ```toml
 //! [[feedback]]
-//! output = "q_cb"                   # a model output (q_cb, q, alpha, theta, eta_1, ...)
+//! output = "q_cb"                   # a model output (q_cb, q, alpha, theta, eta_1, nz(x=..,y=..), ...)
 //! controls = ["delta_3", "delta_4"] # the blended command's controls
 //! blend = [1.0, 0.5]                # weight per control (default all 1)
 //! gain = 0.02                       # rad of command per unit of output
@@ -48,11 +48,26 @@ pub(crate) struct FileFeedback {
     gain: f64,
 }
 
-/// Outputs a loop may feed back: the rigid-body states, the centerbody
-/// sensor outputs and the modal displacements (the model checks that it
-/// has the output when it closes the loop).
+/// Outputs a loop may feed back: the rigid-body states (the lateral ones
+/// of a six-DOF model too), the centerbody sensor outputs, the modal
+/// displacements and accelerometers `nz(x=..,y=..)`, which the loop
+/// declares (the model checks that it has the output when it closes the
+/// loop).
 fn output_allowed(name: &str) -> bool {
-    matches!(name, "u" | "alpha" | "theta" | "q" | "q_cb" | "theta_cb")
+    matches!(
+        name,
+        "u" | "alpha"
+            | "w"
+            | "theta"
+            | "q"
+            | "q_cb"
+            | "theta_cb"
+            | "beta"
+            | "phi"
+            | "p"
+            | "r"
+            | "p_cb"
+    ) || super::Accelerometer::parse(name).is_some_and(|a| a.is_ok())
         || name
             .strip_prefix("eta_")
             .or_else(|| name.strip_prefix("q_cb_elastic_"))
@@ -76,8 +91,9 @@ impl FileFeedback {
             return Err(err(
                 "output",
                 format!(
-                    "`{}` is not an output a loop can feed back; expected u, alpha, theta, q, \
-                     q_cb, theta_cb, eta_<i> or q_cb_elastic_<i>",
+                    "`{}` is not an output a loop can feed back; expected u, alpha (w), theta, q, \
+                     q_cb, theta_cb, eta_<i>, q_cb_elastic_<i>, an accelerometer \
+                     nz(x=<length>,y=<length>) or, six-DOF, beta, phi, p, r, p_cb",
                     crate::fmt::printable(&self.output, 40)
                 ),
             ));

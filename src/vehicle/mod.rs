@@ -71,6 +71,50 @@ pub struct Accelerometer {
     pub y: f64,
 }
 
+impl Accelerometer {
+    /// The accelerometer an output name asks for: `None` when the name is
+    /// not of the form `nz(..)`, the reason when it is but does not read as
+    /// `nz(x=<number>,y=<number>)`.
+    pub fn parse(name: &str) -> Option<Result<Accelerometer, String>> {
+        let inner = name.trim().strip_prefix("nz(")?.strip_suffix(')');
+        let bad = || {
+            Err(
+                "expected nz(x=<length>,y=<length>): x aft of the centre of gravity, y to the \
+                 right, in the file's length unit"
+                    .to_string(),
+            )
+        };
+        let Some(inner) = inner else {
+            return Some(bad());
+        };
+        let (mut x, mut y) = (None, None);
+        for part in inner.split(',') {
+            let Some((key, value)) = part.split_once('=') else {
+                return Some(bad());
+            };
+            let Ok(v) = value.trim().parse::<f64>() else {
+                return Some(bad());
+            };
+            if !v.is_finite() {
+                return Some(bad());
+            }
+            match key.trim() {
+                "x" if x.is_none() => x = Some(v),
+                "y" if y.is_none() => y = Some(v),
+                _ => return Some(bad()),
+            }
+        }
+        match (x, y) {
+            (Some(x), Some(y)) => Some(Ok(Accelerometer {
+                name: name.to_string(),
+                x,
+                y,
+            })),
+            _ => Some(bad()),
+        }
+    }
+}
+
 /// How the file gives the air density.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Air<T> {

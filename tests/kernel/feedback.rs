@@ -267,3 +267,57 @@ fn minimum_effort_loop_with_ks_margin_matches_grid_search() {
         x[0], x[1], sol.iterations
     );
 }
+
+/// A loop may feed back an accelerometer `nz(x=..,y=..)` (gust-load
+/// alleviation): the loop declares it, so the models carry it as an output
+/// (its `C`, `D` rows from the open-loop rows, D != 0: the flap's own lift
+/// accelerates the point), and the closed loop is `A + B (I - K D)^-1 K C`
+/// formed here from the open loop (gain 0). Every model, Geri's
+/// geometry-derived file with a wing-tip accelerometer on the outboard pair;
+/// tolerance 1e-9 of the spectral radius, as above. A malformed
+/// accelerometer is a field error.
+#[test]
+fn an_accelerometer_is_a_feedback_output() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/geri.toml");
+    let text = std::fs::read_to_string(path).unwrap()
+        + "\n[[feedback]]\noutput = \"nz(x=0.8,y=4.5)\"\ncontrols = [\"delta_4\"]\ngain = -0.002\n";
+    let cl = flexdyn::parse("geri+nz.toml", &text, None).unwrap();
+    assert_eq!(cl.accelerometers.len(), 1);
+    for kind in [ModelKind::Rigid, ModelKind::Elastic, ModelKind::Sea] {
+        let mut open = cl.clone();
+        open.feedback[0].gain = 0.0;
+        let m = assemble(&open, kind).unwrap();
+        let o = m
+            .output_index("nz(x=0.8,y=4.5)")
+            .expect("the loop's accelerometer");
+        let j = 3; // delta_4
+        assert!(m.d[(o, j)] != 0.0, "{kind:?}: D != 0");
+        let mut k = DMatrix::zeros(m.b.ncols(), m.c.nrows());
+        k[(j, o)] = -0.002;
+        let i = DMatrix::identity(m.b.ncols(), m.b.ncols());
+        let want = &m.a + &m.b * (i - &k * &m.d).try_inverse().unwrap() * &k * &m.c;
+        let got = assemble(&cl, kind).unwrap();
+        let (ew, eg) = (sorted_eigs(&want), sorted_eigs(&got.a));
+        let rho = ew.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        for (a, b) in ew.iter().zip(&eg) {
+            assert!((a - b).norm() <= 1e-9 * rho, "{kind:?}: {a} vs {b}");
+        }
+        let moved = sorted_eigs(&m.a)
+            .iter()
+            .zip(&eg)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(
+            moved > 1e-6 * rho,
+            "{kind:?}: the loop did not move the poles"
+        );
+    }
+    let bad = text.replace("nz(x=0.8,y=4.5)", "nz(x=0.8)");
+    let e = flexdyn::parse("x.toml", &bad, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("feedback[0].output") && e.contains("nz(x=<length>,y=<length>)"),
+        "{e}"
+    );
+}

@@ -801,8 +801,17 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         feedback,
         six_dof: None,
         gust,
+        // a loop that feeds back an accelerometer declares it
         accelerometers: Vec::new(),
     };
+    let mut v = v;
+    for f in &v.feedback {
+        if let Some(Ok(a)) = crate::vehicle::Accelerometer::parse(&f.output) {
+            if !v.accelerometers.iter().any(|b| b.name == a.name) {
+                v.accelerometers.push(a);
+            }
+        }
+    }
     let mut v = v;
     if let Some(parts) = six {
         for (c, (symmetry, lat)) in v.controls.iter_mut().zip(parts.controls) {
