@@ -812,7 +812,6 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
             }
         }
     }
-    let mut v = v;
     if let Some(parts) = six {
         for (c, (symmetry, lat)) in v.controls.iter_mut().zip(parts.controls) {
             c.symmetry = symmetry;
