@@ -239,7 +239,7 @@ CM = {g(c['Cm_Li'][4])}
 for k in range(4):
     w(f"""[[controls]]   # [SD CY_Li, Cl_Li, Cn_Li]
 name = "delta_a{k + 1}"
-description = "{pairs[k]}, antisymmetric (right trailing edge down)"
+description = "{pairs[k]}, antisymmetric (Schmidt's sign: positive rolls right wing down, right trailing edge up)"
 symmetry = "antisymmetric"
 CL = 0.0
 CM = 0.0
