@@ -10,6 +10,7 @@ pub mod residues;
 pub mod response;
 pub mod reversal;
 pub mod transfer;
+pub mod turbulence;
 
 pub use error::AnalysisError;
 pub use margins::{loop_margins, LoopMargins, Margin};

@@ -155,6 +155,37 @@ pub(crate) fn compute<T: LiftFirstOrder>(
             }
             crate::analysis::reversal::lift_reversal(&lifted.vd, base.kind, point)?
         }
+        Plan::Turbulence {
+            output: signal,
+            turbulence,
+            zero_crossings,
+        } => {
+            if order == Order::Second {
+                return Err(no_second("turbulence responses"));
+            }
+            // without the altitude and heading integrators (their zero
+            // eigenvalues leave the variance undefined)
+            let m = if lifted.vd.six_dof.is_some() {
+                let mut v = lifted.vd.clone();
+                v.drop_neutral_states();
+                assemble(&v, base.kind)?
+            } else {
+                lifted.full()?.clone()
+            };
+            let k = m
+                .output_index(signal)
+                .ok_or_else(|| AnalysisError::UnknownSignal {
+                    what: "output",
+                    name: signal.clone(),
+                    message: format!("the model has no output `{signal}`"),
+                })?;
+            crate::analysis::turbulence::rms(&m, k, turbulence, *zero_crossings).map_err(|e| {
+                AnalysisError::Unavailable {
+                    output: output.to_string(),
+                    reason: e.to_string(),
+                }
+            })?
+        }
         Plan::Ks { opts, grid, .. } => {
             if order == Order::Second {
                 return Err(no_second("the KS aggregate"));

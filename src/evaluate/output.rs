@@ -157,6 +157,16 @@ pub const SYNTAX: &[Syntax] = &[
         example: "reversal[delta_a4].speed",
         meaning: "the speed where the adjusted `Cl_delta` of a control crosses zero (six-DOF; needs a range)",
     },
+    Syntax {
+        pattern: "rms(<output>,spectrum=<dryden|von_karman>,sigma=<speed>,L=<length>)",
+        example: "rms(nz(x=0,y=0),spectrum=dryden,sigma=3,L=2500)",
+        meaning: "RMS of an output in continuous vertical turbulence of RMS gust velocity `sigma` and scale length `L` (file units; defaults von_karman, sigma 1, L 2500 ft / 762 m), by the Lyapunov equation",
+    },
+    Syntax {
+        pattern: "n0(<output>,spectrum=..,sigma=..,L=..)",
+        example: "n0(q,spectrum=dryden)",
+        meaning: "mean zero-crossing rate (Hz, Rice) of an output in that turbulence (an output with direct gust feedthrough has none)",
+    },
 ];
 
 /// [`SYNTAX`] as a Markdown table (the reference in
@@ -219,6 +229,17 @@ pub enum Output {
     Reversal {
         control: String,
     },
+    /// `rms(<output>, ..)` or `n0(<output>, ..)` in continuous turbulence.
+    Turbulence {
+        output: String,
+        /// `n0(..)`: the zero-crossing rate; else the RMS.
+        zero_crossings: bool,
+        spectrum: crate::analysis::turbulence::Spectrum,
+        /// File speed unit.
+        sigma: f64,
+        /// File length unit (`None`: 2,500 ft or 762 m).
+        scale: Option<f64>,
+    },
 }
 
 /// What computing an output takes, from the cheapest up: the evaluation
@@ -250,7 +271,8 @@ impl Output {
             } => Some(row),
             Output::Residue { output, .. }
             | Output::Zero { output, .. }
-            | Output::DcGain { output, .. } => Some(output),
+            | Output::DcGain { output, .. }
+            | Output::Turbulence { output, .. } => Some(output),
             _ => None,
         }
     }
@@ -278,6 +300,7 @@ impl Output {
             Output::KsDamping(_) => 13,
             Output::RollPower { .. } => 14,
             Output::Reversal { .. } => 15,
+            Output::Turbulence { zero_crossings, .. } => 16 + usize::from(*zero_crossings),
         };
         &SYNTAX[row]
     }
@@ -295,7 +318,8 @@ impl Output {
             | Output::Zero { .. }
             | Output::DcGain { .. }
             | Output::RollPower { .. }
-            | Output::Reversal { .. } => Need::FullModel,
+            | Output::Reversal { .. }
+            | Output::Turbulence { .. } => Need::FullModel,
             Output::Residue { .. } => Need::Eigenvectors,
             Output::Crossing { .. } | Output::KsDamping(_) => Need::Sweep,
         }
@@ -324,6 +348,7 @@ impl Output {
                 | Output::KsDamping(_)
                 | Output::Zero { .. }
                 | Output::Reversal { .. }
+                | Output::Turbulence { .. }
         )
     }
 
@@ -481,6 +506,67 @@ fn parse_ks(text: &str) -> Result<Output, AnalysisError> {
     Ok(Output::KsDamping(spec))
 }
 
+fn parse_turbulence(text: &str, name: &str) -> Option<Result<Output, AnalysisError>> {
+    use crate::analysis::turbulence::Spectrum;
+    let args = call(text, name)?;
+    let usage = format!("expected {name}(<output>,spectrum=..,sigma=..,L=..)");
+    Some((|| {
+        let (output, rest) = args
+            .split_first()
+            // the output, not a `key=value` setting (`nz(x=..,y=..)` is one)
+            .filter(|(o, _)| {
+                !o.is_empty() && o.split_once('=').is_none_or(|(k, _)| k.contains('('))
+            })
+            .ok_or_else(|| bad(text, usage.clone()))?;
+        let (mut spectrum, mut sigma, mut scale) = (Spectrum::VonKarman, 1.0, None);
+        for a in rest {
+            let (k, v) = a
+                .split_once('=')
+                .ok_or_else(|| bad(text, format!("`{a}`: expected key=value ({usage})")))?;
+            let positive = |what: &str| {
+                v.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite() && *x > 0.0)
+                    .ok_or_else(|| {
+                        bad(
+                            text,
+                            format!("{what}: expected a positive number, found `{}`", v.trim()),
+                        )
+                    })
+            };
+            match k.trim() {
+                "spectrum" => {
+                    spectrum = Spectrum::parse(v.trim()).ok_or_else(|| {
+                        bad(
+                            text,
+                            format!(
+                                "spectrum: expected dryden or von_karman, found `{}`",
+                                v.trim()
+                            ),
+                        )
+                    })?
+                }
+                "sigma" => sigma = positive("sigma (RMS gust velocity)")?,
+                "L" => scale = Some(positive("L (scale length)")?),
+                other => {
+                    return Err(bad(
+                        text,
+                        format!("unknown setting `{other}` (expected spectrum, sigma or L)"),
+                    ))
+                }
+            }
+        }
+        Ok(Output::Turbulence {
+            output: output.to_string(),
+            zero_crossings: name == "n0",
+            spectrum,
+            sigma,
+            scale,
+        })
+    })())
+}
+
 impl FromStr for Output {
     type Err = AnalysisError;
 
@@ -528,6 +614,11 @@ impl FromStr for Output {
         }
         if text.starts_with("ks_damping") {
             return parse_ks(text);
+        }
+        for name in ["rms", "n0"] {
+            if let Some(o) = parse_turbulence(text, name) {
+                return o;
+            }
         }
         if let Some(args) = call(text, "roll_power") {
             let [control] = args[..] else {
@@ -595,8 +686,8 @@ impl FromStr for Output {
         Err(bad(
             text,
             "expected <mode>.<quantity>, A/B/C/D[row,col], CL_/CM_<x>, residue(..), zero(..).<q>, \
-             dc_gain(..), flutter.speed, divergence.speed, ks_damping, roll_power(..) or \
-             reversal[..].speed",
+             dc_gain(..), flutter.speed, divergence.speed, ks_damping, roll_power(..), \
+             reversal[..].speed, rms(..) or n0(..)",
         ))
     }
 }
@@ -629,6 +720,24 @@ impl fmt::Display for Output {
             Output::DcGain { output, input } => write!(f, "dc_gain({output},{input})"),
             Output::RollPower { control } => write!(f, "roll_power({control})"),
             Output::Reversal { control } => write!(f, "reversal[{control}].speed"),
+            Output::Turbulence {
+                output,
+                zero_crossings,
+                spectrum,
+                sigma,
+                scale,
+            } => {
+                let name = if *zero_crossings { "n0" } else { "rms" };
+                write!(
+                    f,
+                    "{name}({output},spectrum={},sigma={sigma}",
+                    spectrum.name()
+                )?;
+                if let Some(l) = scale {
+                    write!(f, ",L={l}")?;
+                }
+                f.write_str(")")
+            }
             Output::Crossing {
                 kind,
                 index,

@@ -66,6 +66,12 @@ pub(crate) enum Plan {
     },
     /// The reversal of a control, found at the f64 design.
     Reversal(crate::analysis::reversal::Reversal),
+    /// RMS or zero-crossing rate of an output in continuous turbulence.
+    Turbulence {
+        output: String,
+        turbulence: crate::analysis::turbulence::Turbulence,
+        zero_crossings: bool,
+    },
 }
 
 /// Shared f64 work of one evaluation.
@@ -332,6 +338,26 @@ impl Base {
                     control,
                     (o.from, o.to, o.step),
                 )?)
+            }
+            Output::Turbulence {
+                output,
+                zero_crossings,
+                spectrum,
+                sigma,
+                scale,
+            } => {
+                output_idx(output)?;
+                let default =
+                    crate::analysis::turbulence::DEFAULT_SCALE_FT * 0.3048 / v.units.length_to_m();
+                Plan::Turbulence {
+                    output: output.clone(),
+                    turbulence: crate::analysis::turbulence::Turbulence {
+                        spectrum: *spectrum,
+                        sigma: *sigma,
+                        scale: scale.unwrap_or(default),
+                    },
+                    zero_crossings: *zero_crossings,
+                }
             }
             Output::KsDamping(spec) => {
                 let r = range.ok_or_else(|| missing_range(&name))?;

@@ -20,6 +20,7 @@ pub mod expm;
 pub mod first_order;
 mod hqr;
 pub mod lift;
+pub mod lyapunov;
 pub mod singular;
 pub mod zeros;
 pub mod zpk;
@@ -33,6 +34,7 @@ pub use lift::{
     lift_all, lift_all_with, lift_each, lift_each_with, lift_pair, lift_pair_with,
     pair_conditioning, LiftOptions, LiftedPair, PairConditioning,
 };
+pub use lyapunov::{lyapunov, LyapunovError};
 pub use singular::relative_min_singular_value;
 pub use zeros::{transmission_zeros, transmission_zeros_with_tol};
 pub use zpk::{

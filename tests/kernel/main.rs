@@ -37,3 +37,4 @@ mod response;
 mod six_dof;
 mod transfer;
 mod trim;
+mod turbulence;
