@@ -2,6 +2,7 @@
 //! sensitivities, flutter, impulse residues and transfer functions.
 pub mod error;
 pub mod flutter;
+pub mod gust;
 pub mod margins;
 pub mod modes;
 pub mod quantity;

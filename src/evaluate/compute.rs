@@ -155,6 +155,28 @@ pub(crate) fn compute<T: LiftFirstOrder>(
             }
             crate::analysis::reversal::lift_reversal(&lifted.vd, base.kind, point)?
         }
+        Plan::GustPeak {
+            output: signal,
+            h,
+            velocity,
+        } => {
+            if order == Order::Second {
+                return Err(no_second("gust peaks"));
+            }
+            let u = velocity.at(*h, &lifted.vd);
+            let m = lifted.full()?;
+            let k = m
+                .output_index(signal)
+                .ok_or_else(|| AnalysisError::UnknownSignal {
+                    what: "output",
+                    name: signal.clone(),
+                    message: format!("the model has no output `{signal}`"),
+                })?;
+            crate::analysis::gust::peak(m, k, *h, &u).map_err(|e| AnalysisError::Unavailable {
+                output: output.to_string(),
+                reason: e.to_string(),
+            })?
+        }
         Plan::Turbulence {
             output: signal,
             turbulence,

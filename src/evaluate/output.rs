@@ -167,6 +167,11 @@ pub const SYNTAX: &[Syntax] = &[
         example: "n0(q,spectrum=dryden)",
         meaning: "mean zero-crossing rate (Hz, Rice) of an output in that turbulence (an output with direct gust feedthrough has none)",
     },
+    Syntax {
+        pattern: "gust_peak(<output>,H=<length>,U=<speed>,Fg=<factor>)",
+        example: "gust_peak(q,H=100,U=10)",
+        meaning: "largest absolute value of an output's response to the 1-cos gust of gradient distance `H` and design velocity `U` (file units); without `H` the largest over H = 30 to 350 ft; without `U` the 14 CFR 25.341 velocity at the file's altitude times `Fg` (default 1)",
+    },
 ];
 
 /// [`SYNTAX`] as a Markdown table (the reference in
@@ -229,6 +234,16 @@ pub enum Output {
     Reversal {
         control: String,
     },
+    /// `gust_peak(<output>, ..)`: peak response to a 1-cos gust.
+    GustPeak {
+        output: String,
+        /// Gradient distance (file length); `None`: the tuning sweep.
+        h: Option<f64>,
+        /// Design velocity (file speed); `None`: the rule's.
+        u: Option<f64>,
+        /// Flight-profile alleviation factor of the rule.
+        f_g: f64,
+    },
     /// `rms(<output>, ..)` or `n0(<output>, ..)` in continuous turbulence.
     Turbulence {
         output: String,
@@ -272,7 +287,8 @@ impl Output {
             Output::Residue { output, .. }
             | Output::Zero { output, .. }
             | Output::DcGain { output, .. }
-            | Output::Turbulence { output, .. } => Some(output),
+            | Output::Turbulence { output, .. }
+            | Output::GustPeak { output, .. } => Some(output),
             _ => None,
         }
     }
@@ -301,6 +317,7 @@ impl Output {
             Output::RollPower { .. } => 14,
             Output::Reversal { .. } => 15,
             Output::Turbulence { zero_crossings, .. } => 16 + usize::from(*zero_crossings),
+            Output::GustPeak { .. } => 18,
         };
         &SYNTAX[row]
     }
@@ -319,7 +336,8 @@ impl Output {
             | Output::DcGain { .. }
             | Output::RollPower { .. }
             | Output::Reversal { .. }
-            | Output::Turbulence { .. } => Need::FullModel,
+            | Output::Turbulence { .. }
+            | Output::GustPeak { .. } => Need::FullModel,
             Output::Residue { .. } => Need::Eigenvectors,
             Output::Crossing { .. } | Output::KsDamping(_) => Need::Sweep,
         }
@@ -349,6 +367,7 @@ impl Output {
                 | Output::Zero { .. }
                 | Output::Reversal { .. }
                 | Output::Turbulence { .. }
+                | Output::GustPeak { .. }
         )
     }
 
@@ -567,6 +586,57 @@ fn parse_turbulence(text: &str, name: &str) -> Option<Result<Output, AnalysisErr
     })())
 }
 
+fn parse_gust_peak(text: &str) -> Option<Result<Output, AnalysisError>> {
+    let args = call(text, "gust_peak")?;
+    let usage = "expected gust_peak(<output>,H=<length>,U=<speed>,Fg=<factor>)";
+    Some((|| {
+        let (output, rest) = args
+            .split_first()
+            .filter(|(o, _)| {
+                !o.is_empty() && o.split_once('=').is_none_or(|(k, _)| k.contains('('))
+            })
+            .ok_or_else(|| bad(text, usage))?;
+        let (mut h, mut u, mut f_g) = (None, None, 1.0);
+        for a in rest {
+            let (k, v) = a
+                .split_once('=')
+                .ok_or_else(|| bad(text, format!("`{a}`: expected key=value ({usage})")))?;
+            let x = v
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .ok_or_else(|| {
+                    bad(
+                        text,
+                        format!(
+                            "{}: expected a positive number, found `{}`",
+                            k.trim(),
+                            v.trim()
+                        ),
+                    )
+                })?;
+            match k.trim() {
+                "H" => h = Some(x),
+                "U" => u = Some(x),
+                "Fg" => f_g = x,
+                other => {
+                    return Err(bad(
+                        text,
+                        format!("unknown setting `{other}` (expected H, U or Fg)"),
+                    ))
+                }
+            }
+        }
+        Ok(Output::GustPeak {
+            output: output.to_string(),
+            h,
+            u,
+            f_g,
+        })
+    })())
+}
+
 impl FromStr for Output {
     type Err = AnalysisError;
 
@@ -614,6 +684,9 @@ impl FromStr for Output {
         }
         if text.starts_with("ks_damping") {
             return parse_ks(text);
+        }
+        if let Some(o) = parse_gust_peak(text) {
+            return o;
         }
         for name in ["rms", "n0"] {
             if let Some(o) = parse_turbulence(text, name) {
@@ -687,7 +760,7 @@ impl FromStr for Output {
             text,
             "expected <mode>.<quantity>, A/B/C/D[row,col], CL_/CM_<x>, residue(..), zero(..).<q>, \
              dc_gain(..), flutter.speed, divergence.speed, ks_damping, roll_power(..), \
-             reversal[..].speed, rms(..) or n0(..)",
+             reversal[..].speed, rms(..), n0(..) or gust_peak(..)",
         ))
     }
 }
@@ -720,6 +793,19 @@ impl fmt::Display for Output {
             Output::DcGain { output, input } => write!(f, "dc_gain({output},{input})"),
             Output::RollPower { control } => write!(f, "roll_power({control})"),
             Output::Reversal { control } => write!(f, "reversal[{control}].speed"),
+            Output::GustPeak { output, h, u, f_g } => {
+                write!(f, "gust_peak({output}")?;
+                if let Some(h) = h {
+                    write!(f, ",H={h}")?;
+                }
+                if let Some(u) = u {
+                    write!(f, ",U={u}")?;
+                }
+                if *f_g != 1.0 {
+                    write!(f, ",Fg={f_g}")?;
+                }
+                f.write_str(")")
+            }
             Output::Turbulence {
                 output,
                 zero_crossings,

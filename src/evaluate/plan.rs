@@ -66,12 +66,52 @@ pub(crate) enum Plan {
     },
     /// The reversal of a control, found at the f64 design.
     Reversal(crate::analysis::reversal::Reversal),
+    /// Peak response to the critical 1-cos gust.
+    GustPeak {
+        output: String,
+        /// The (critical) gradient distance, file length.
+        h: f64,
+        velocity: GustVelocity,
+    },
     /// RMS or zero-crossing rate of an output in continuous turbulence.
     Turbulence {
         output: String,
         turbulence: crate::analysis::turbulence::Turbulence,
         zero_crossings: bool,
     },
+}
+
+/// The design velocity of a gust output.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum GustVelocity {
+    /// Given, file speed unit.
+    Given(f64),
+    /// 14 CFR 25.341 at the file's altitude: in `T` through the density.
+    Rule {
+        f_g: f64,
+        /// File length per ft, file speed per ft/s, sea-level density.
+        ft: f64,
+        fps: f64,
+        rho0: f64,
+    },
+}
+
+impl GustVelocity {
+    /// The velocity for gradient distance `h` (file length) at `v`'s
+    /// altitude and density.
+    pub fn at<T: crate::Scalar>(&self, h: f64, v: &Vehicle<T>) -> T {
+        match *self {
+            GustVelocity::Given(u) => T::cst(u),
+            GustVelocity::Rule { f_g, ft, fps, rho0 } => {
+                let altitude = match &v.flight.air {
+                    crate::vehicle::Air::Altitude(a) => a.clone() / ft,
+                    crate::vehicle::Air::Density(_) => T::zero(),
+                };
+                crate::analysis::gust::design_velocity_ft(h / ft, altitude, v.density() / rho0, f_g)
+                    * fps
+            }
+        }
+    }
 }
 
 /// Shared f64 work of one evaluation.
@@ -338,6 +378,54 @@ impl Base {
                     control,
                     (o.from, o.to, o.step),
                 )?)
+            }
+            Output::GustPeak { output, h, u, f_g } => {
+                let k = output_idx(output)?;
+                let ft = 0.3048 / v.units.length_to_m();
+                let velocity = match (u, &v.flight.air) {
+                    (Some(u), _) => GustVelocity::Given(*u),
+                    (None, crate::vehicle::Air::Altitude(_)) => GustVelocity::Rule {
+                        f_g: *f_g,
+                        ft,
+                        fps: ft,
+                        rho0: 1.225 * v.units.density_from_si(),
+                    },
+                    (None, crate::vehicle::Air::Density(_)) => {
+                        return Err(AnalysisError::Unavailable {
+                            output: name,
+                            reason: "no design velocity: give U=<speed> (the rule's velocity \
+                                     needs an altitude, and the file gives a density)"
+                                .into(),
+                        })
+                    }
+                };
+                // the gradient distance: given, or the critical one of the
+                // tuning sweep (21 values, 30 to 350 ft)
+                let h = match h {
+                    Some(h) => *h,
+                    None => {
+                        let mut best = (f64::NEG_INFINITY, 0.0);
+                        for i in 0..=20 {
+                            let hh = (30.0 + 16.0 * i as f64) * ft;
+                            let uu = velocity.at(hh, v);
+                            let p = crate::analysis::gust::peak(m, k, hh, &uu).map_err(|e| {
+                                AnalysisError::Unavailable {
+                                    output: name.clone(),
+                                    reason: e.to_string(),
+                                }
+                            })?;
+                            if p > best.0 {
+                                best = (p, hh);
+                            }
+                        }
+                        best.1
+                    }
+                };
+                Plan::GustPeak {
+                    output: output.clone(),
+                    h,
+                    velocity,
+                }
             }
             Output::Turbulence {
                 output,

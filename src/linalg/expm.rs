@@ -14,6 +14,7 @@
 use nalgebra::DMatrix;
 
 use super::LinalgError;
+use crate::Scalar;
 
 /// Padé degrees tried before scaling, with Higham's (2005, Table 2.3)
 /// thresholds `theta_m`: for `||A||_1 <= theta_m` the degree-`m` diagonal
@@ -85,20 +86,27 @@ pub(crate) fn norm1(a: &DMatrix<f64>) -> f64 {
 /// (cannot happen in exact arithmetic for `||A||_1 <= theta_13`), and
 /// [`LinalgError::Overflow`] if the result does not fit in `f64`.
 pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
+    expm_t(a)
+}
+
+/// [`expm`] of a matrix in any [`Scalar`] (dual numbers: exact
+/// derivatives of `e^A`); the degree and scaling are chosen on the f64
+/// parts, so for `f64` it is [`expm`] itself.
+pub fn expm_t<T: Scalar>(a: &DMatrix<T>) -> Result<DMatrix<T>, LinalgError> {
     let n = a.nrows();
     if a.ncols() != n {
         return Err(LinalgError::InvalidInput {
             what: format!("expm: matrix must be square, got {}x{}", n, a.ncols()),
         });
     }
-    if a.iter().any(|x| !x.is_finite()) {
+    if a.iter().any(|x| !x.re().is_finite()) {
         return Err(LinalgError::NonFinite);
     }
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let norm = norm1(a);
-    let ident = DMatrix::<f64>::identity(n, n);
+    let norm = norm1(&a.map(|x| x.re()));
+    let ident = DMatrix::<T>::identity(n, n);
 
     for &(m, theta) in &THETA {
         if norm <= theta {
@@ -130,28 +138,29 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
     // representable (as a subnormal at worst) when split in two factors.
     let s = (norm / THETA_13).log2().ceil().max(0.0) as i32;
     let (scale1, scale2) = (0.5f64.powi(s / 2), 0.5f64.powi(s - s / 2));
-    let a1 = a * scale1 * scale2;
+    let a1 = a * T::cst(scale1) * T::cst(scale2);
     let a2 = &a1 * &a1;
     let a4 = &a2 * &a2;
     let a6 = &a4 * &a2;
     let b = &B13;
     // U = A [A6 (b13 A6 + b11 A4 + b9 A2) + b7 A6 + b5 A4 + b3 A2 + b1 I]
     // V = A6 (b12 A6 + b10 A4 + b8 A2) + b6 A6 + b4 A4 + b2 A2 + b0 I
-    let u_inner = &a6 * (&a6 * b[13] + &a4 * b[11] + &a2 * b[9])
-        + &a6 * b[7]
-        + &a4 * b[5]
-        + &a2 * b[3]
-        + &ident * b[1];
+    let c = |k: usize| T::cst(b[k]);
+    let u_inner = &a6 * (&a6 * c(13) + &a4 * c(11) + &a2 * c(9))
+        + &a6 * c(7)
+        + &a4 * c(5)
+        + &a2 * c(3)
+        + &ident * c(1);
     let u = &a1 * u_inner;
-    let v = &a6 * (&a6 * b[12] + &a4 * b[10] + &a2 * b[8])
-        + &a6 * b[6]
-        + &a4 * b[4]
-        + &a2 * b[2]
-        + &ident * b[0];
+    let v = &a6 * (&a6 * c(12) + &a4 * c(10) + &a2 * c(8))
+        + &a6 * c(6)
+        + &a4 * c(4)
+        + &a2 * c(2)
+        + &ident * c(0);
     let mut r = pade_solve(&u, &v)?;
     for _ in 0..s {
         r = &r * &r;
-        if r.iter().any(|x| !x.is_finite()) {
+        if r.iter().any(|x| !x.re().is_finite()) {
             return Err(LinalgError::Overflow {
                 what: "expm (squaring phase)".into(),
             });
@@ -162,23 +171,23 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
 
 /// Odd and even parts `U = A sum_k b_{2k+1} A^{2k}`, `V = sum_k b_{2k} A^{2k}`
 /// of the Padé numerator, given the even powers `A^2, A^4, ...`.
-fn pade_uv(
-    a: &DMatrix<f64>,
-    ident: &DMatrix<f64>,
-    even_powers: &[&DMatrix<f64>],
+fn pade_uv<T: Scalar>(
+    a: &DMatrix<T>,
+    ident: &DMatrix<T>,
+    even_powers: &[&DMatrix<T>],
     b: &[f64],
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    let mut u_inner = ident * b[1];
-    let mut v = ident * b[0];
+) -> (DMatrix<T>, DMatrix<T>) {
+    let mut u_inner = ident * T::cst(b[1]);
+    let mut v = ident * T::cst(b[0]);
     for (k, p) in even_powers.iter().enumerate() {
-        u_inner += *p * b[2 * k + 3];
-        v += *p * b[2 * k + 2];
+        u_inner += *p * T::cst(b[2 * k + 3]);
+        v += *p * T::cst(b[2 * k + 2]);
     }
     (a * u_inner, v)
 }
 
 /// `r_m = (V - U)^{-1} (V + U)` by LU with partial pivoting.
-fn pade_solve(u: &DMatrix<f64>, v: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
+fn pade_solve<T: Scalar>(u: &DMatrix<T>, v: &DMatrix<T>) -> Result<DMatrix<T>, LinalgError> {
     let q = v - u;
     let p = v + u;
     q.lu().solve(&p).ok_or_else(|| LinalgError::Singular {
@@ -186,8 +195,8 @@ fn pade_solve(u: &DMatrix<f64>, v: &DMatrix<f64>) -> Result<DMatrix<f64>, Linalg
     })
 }
 
-fn finish(r: DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
-    if r.iter().any(|x| !x.is_finite()) {
+fn finish<T: Scalar>(r: DMatrix<T>) -> Result<DMatrix<T>, LinalgError> {
+    if r.iter().any(|x| !x.re().is_finite()) {
         return Err(LinalgError::Overflow {
             what: "expm".into(),
         });

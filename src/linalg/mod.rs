@@ -26,7 +26,7 @@ pub mod zeros;
 pub mod zpk;
 
 pub use eigen::{eigen, Eigen, EigenWorkspace, LinalgError, FAER_CROSSOVER};
-pub use expm::{expm, zoh};
+pub use expm::{expm, expm_t, zoh};
 pub use first_order::{
     eig_derivative, projector_form_cotangent, FirstOrder, LiftFirstOrder, ProjectorForm,
 };

@@ -26,6 +26,7 @@ mod flutter_tracking;
 mod gradients;
 mod gradients_random;
 mod gust_input;
+mod gust_peak;
 mod optimize_design;
 mod optimize_hs;
 mod optimize_lsq;
