@@ -1,6 +1,8 @@
 //! Issue 5 benchmarks, mAEWing2: impulse residues for all modes x 4 flaps,
 //! a 10 s step response at 1 ms (exact ZOH), and the theta/delta_4
-//! transfer function. Run: `cargo bench --bench response`.
+//! transfer function; continuous-turbulence RMS and 1-cos gust peaks with
+//! and without their gradients over every parameter (mAEWing2 and a
+//! 25-mode random aircraft). Run: `cargo bench --bench response`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexdyn::analysis::{modes, residues, response, transfer_function};
 use flexdyn::model::{assemble, ModelKind};
@@ -29,5 +31,55 @@ fn bench(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, bench);
+/// `rms` and `gust_peak` values against value + gradient over all
+/// registry parameters (the adjoint Lyapunov pass, the dual exponential).
+fn gusts(c: &mut Criterion) {
+    use flexdyn::evaluate::{evaluate, Design, Output, Request};
+    let maewing2 = flexdyn::load("studies/maewing2.toml").expect("file");
+    // the first stable 25-mode random aircraft (deterministic seeds), with
+    // profile drag to damp mAEWing1's phugoid
+    let random = (1..50)
+        .filter_map(|seed| {
+            let text = flexdyn::testing::random_aircraft_toml(25, seed)
+                .replace("CD_0 = 0.0", "CD_0 = 0.03");
+            flexdyn::parse("random-25.toml", &text, None).ok()
+        })
+        .find(|v| {
+            let o = Output::parse_list("rms(q)").expect("output");
+            evaluate(
+                &Design::new(v.clone()),
+                &Request::new(ModelKind::Elastic, o),
+            )
+            .is_ok_and(|e| e.value(0).is_ok())
+        })
+        .expect("a stable random aircraft");
+    for (name, v) in [
+        ("maewing2 (3 modes)", maewing2),
+        ("random 25 modes", random),
+    ] {
+        let design = Design::all_parameters(v.clone());
+        let n = design.names().len();
+        let outs: &[&str] = if name.starts_with("random") {
+            // the dual exponential over ~2,700 parameters takes seconds:
+            // the 25-mode gust gradient is measured by the CLI (docs)
+            &["rms(q,spectrum=dryden,sigma=3)"]
+        } else {
+            &["rms(q,spectrum=dryden,sigma=3)", "gust_peak(q,H=100,U=10)"]
+        };
+        for out in outs.iter().copied() {
+            let o = Output::parse_list(out).expect("output");
+            let req = Request::new(ModelKind::Elastic, o);
+            c.bench_function(&format!("{name}: {out} value"), |b| {
+                b.iter(|| evaluate(black_box(&design), &req).expect("value"))
+            });
+            let jac = req.clone().jacobian();
+            c.bench_function(
+                &format!("{name}: {out} value + gradient ({n} params)"),
+                |b| b.iter(|| evaluate(black_box(&design), &jac).expect("gradient")),
+            );
+        }
+    }
+}
+
+criterion_group!(benches, bench, gusts);
 criterion_main!(benches);
