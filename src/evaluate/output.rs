@@ -164,7 +164,7 @@ pub const SYNTAX: &[Syntax] = &[
     },
     Syntax {
         pattern: "n0(<output>,spectrum=..,sigma=..,L=..)",
-        example: "n0(q,spectrum=dryden)",
+        example: "n0(q,spectrum=dryden,sigma=1)",
         meaning: "mean zero-crossing rate (Hz, Rice) of an output in that turbulence (an output with direct gust feedthrough has none)",
     },
     Syntax {
