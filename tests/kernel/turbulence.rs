@@ -224,3 +224,54 @@ fn turbulence_outputs_refuse_undefined_cases() {
     );
     assert!((r2 / r1 - 4.0).abs() < 1e-12);
 }
+
+/// A long simulation: mAEWing2 in Dryden turbulence (L = 100 ft, so the
+/// correlation time `L / V` is ~1 s), driven by sampled white noise (a
+/// seeded generator: deterministic) through the exact zero-order-hold
+/// discretization of the filter-augmented model, 2,000 s at 2 ms. The
+/// sample RMS of `q` estimates the Lyapunov RMS with a statistical error
+/// of about `sqrt(tau_c / T)` in the variance (a few percent here) plus the
+/// O(dt) bias of holding the noise over a step (0.1 %): tolerance 5 % on
+/// the RMS.
+#[test]
+fn a_long_white_noise_simulation_agrees_with_the_lyapunov_rms() {
+    use flexdyn::analysis::turbulence::{augment, Spectrum, Turbulence};
+    let v = flexdyn::load(root("studies/maewing2.toml")).unwrap();
+    let m = assemble(&v, ModelKind::Elastic).unwrap();
+    let turb = Turbulence {
+        spectrum: Spectrum::Dryden,
+        sigma: 3.0,
+        scale: 100.0,
+    };
+    let aug = augment(&m, &turb).unwrap();
+    let k = m.output_index("q").unwrap();
+    let dt = 2e-3;
+    let (ad, bd) = flexdyn::linalg::zoh(&aug.a, &aug.b, dt).unwrap();
+    // xorshift64* and Box-Muller: unit-variance normals, fixed seed
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut uniform = move || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        ((state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let n = aug.a.nrows();
+    let mut x = DVector::<f64>::zeros(n);
+    let c = aug.c.row(k).transpose();
+    let (steps, burn) = (1_000_000usize, 10_000usize);
+    let mut sum2 = 0.0;
+    for s in 0..steps + burn {
+        // white noise of unit intensity held over dt: variance 1 / dt
+        let (u1, u2) = (uniform(), uniform());
+        let w = (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos() / dt.sqrt();
+        x = &ad * &x + bd.column(0) * w;
+        if s >= burn {
+            let y = c.dot(&x);
+            sum2 += y * y;
+        }
+    }
+    let sim = (sum2 / steps as f64).sqrt();
+    let got = value(&v, "rms(q,spectrum=dryden,sigma=3,L=100)").unwrap();
+    println!("simulated RMS {sim:.5e}, Lyapunov {got:.5e}");
+    assert!((sim / got - 1.0).abs() < 0.05, "{sim} vs {got}");
+}
