@@ -165,13 +165,7 @@ pub(crate) fn compute<T: LiftFirstOrder>(
             }
             let u = velocity.at(*h, &lifted.vd);
             let m = lifted.full()?;
-            let k = m
-                .output_index(signal)
-                .ok_or_else(|| AnalysisError::UnknownSignal {
-                    what: "output",
-                    name: signal.clone(),
-                    message: format!("the model has no output `{signal}`"),
-                })?;
+            let k = signal_index(&m.outputs, signal)?;
             crate::analysis::gust::peak(m, k, *h, &u).map_err(|e| AnalysisError::Unavailable {
                 output: output.to_string(),
                 reason: e.to_string(),
@@ -194,13 +188,7 @@ pub(crate) fn compute<T: LiftFirstOrder>(
             } else {
                 lifted.full()?.clone()
             };
-            let k = m
-                .output_index(signal)
-                .ok_or_else(|| AnalysisError::UnknownSignal {
-                    what: "output",
-                    name: signal.clone(),
-                    message: format!("the model has no output `{signal}`"),
-                })?;
+            let k = signal_index(&m.outputs, signal)?;
             crate::analysis::turbulence::rms(&m, k, turbulence, *zero_crossings).map_err(|e| {
                 AnalysisError::Unavailable {
                     output: output.to_string(),
@@ -215,6 +203,18 @@ pub(crate) fn compute<T: LiftFirstOrder>(
             grid.value(&lifted.vd, opts)?
         }
     })
+}
+
+/// The index of model output `signal` in `outputs`.
+fn signal_index(outputs: &[String], signal: &str) -> Result<usize, AnalysisError> {
+    outputs
+        .iter()
+        .position(|o| o == signal)
+        .ok_or_else(|| AnalysisError::UnknownSignal {
+            what: "output",
+            name: signal.to_string(),
+            message: format!("the model has no output `{signal}`"),
+        })
 }
 
 /// `|R_kij| = |(c_k v_i)(w_i b_j)|` (paper Eq. 46) with the eigenpair lifted

@@ -530,44 +530,20 @@ fn parse_turbulence(text: &str, name: &str) -> Option<Result<Output, AnalysisErr
     let args = call(text, name)?;
     let usage = format!("expected {name}(<output>,spectrum=..,sigma=..,L=..)");
     Some((|| {
-        let (output, rest) = args
-            .split_first()
-            // the output, not a `key=value` setting (`nz(x=..,y=..)` is one)
-            .filter(|(o, _)| {
-                !o.is_empty() && o.split_once('=').is_none_or(|(k, _)| k.contains('('))
-            })
-            .ok_or_else(|| bad(text, usage.clone()))?;
+        let (output, settings) = output_and_settings(text, &args, &usage)?;
         let (mut spectrum, mut sigma, mut scale) = (Spectrum::VonKarman, 1.0, None);
-        for a in rest {
-            let (k, v) = a
-                .split_once('=')
-                .ok_or_else(|| bad(text, format!("`{a}`: expected key=value ({usage})")))?;
-            let positive = |what: &str| {
-                v.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite() && *x > 0.0)
-                    .ok_or_else(|| {
-                        bad(
-                            text,
-                            format!("{what}: expected a positive number, found `{}`", v.trim()),
-                        )
-                    })
-            };
-            match k.trim() {
+        for (k, v) in settings {
+            match k {
                 "spectrum" => {
-                    spectrum = Spectrum::parse(v.trim()).ok_or_else(|| {
+                    spectrum = Spectrum::parse(v).ok_or_else(|| {
                         bad(
                             text,
-                            format!(
-                                "spectrum: expected dryden or von_karman, found `{}`",
-                                v.trim()
-                            ),
+                            format!("spectrum: expected dryden or von_karman, found `{v}`"),
                         )
                     })?
                 }
-                "sigma" => sigma = positive("sigma (RMS gust velocity)")?,
-                "L" => scale = Some(positive("L (scale length)")?),
+                "sigma" => sigma = positive(text, "sigma (RMS gust velocity)", v)?,
+                "L" => scale = Some(positive(text, "L (scale length)", v)?),
                 other => {
                     return Err(bad(
                         text,
@@ -586,40 +562,55 @@ fn parse_turbulence(text: &str, name: &str) -> Option<Result<Output, AnalysisErr
     })())
 }
 
+/// `key=value` settings, trimmed.
+type Settings<'a> = Vec<(&'a str, &'a str)>;
+
+/// The `<output>` and `key=value` settings of `name(<output>, k=v, ..)`
+/// (`nz(x=..,y=..)` is an output, not a setting).
+fn output_and_settings<'a>(
+    text: &str,
+    args: &[&'a str],
+    usage: &str,
+) -> Result<(&'a str, Settings<'a>), AnalysisError> {
+    let (output, rest) = args
+        .split_first()
+        .filter(|(o, _)| !o.is_empty() && o.split_once('=').is_none_or(|(k, _)| k.contains('(')))
+        .ok_or_else(|| bad(text, usage))?;
+    let settings = rest
+        .iter()
+        .map(|a| {
+            a.split_once('=')
+                .map(|(k, v)| (k.trim(), v.trim()))
+                .ok_or_else(|| bad(text, format!("`{a}`: expected key=value ({usage})")))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((output, settings))
+}
+
+/// A setting that must be a positive number.
+fn positive(text: &str, key: &str, v: &str) -> Result<f64, AnalysisError> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite() && *x > 0.0)
+        .ok_or_else(|| {
+            bad(
+                text,
+                format!("{key}: expected a positive number, found `{v}`"),
+            )
+        })
+}
+
 fn parse_gust_peak(text: &str) -> Option<Result<Output, AnalysisError>> {
     let args = call(text, "gust_peak")?;
     let usage = "expected gust_peak(<output>,H=<length>,U=<speed>,Fg=<factor>)";
     Some((|| {
-        let (output, rest) = args
-            .split_first()
-            .filter(|(o, _)| {
-                !o.is_empty() && o.split_once('=').is_none_or(|(k, _)| k.contains('('))
-            })
-            .ok_or_else(|| bad(text, usage))?;
+        let (output, settings) = output_and_settings(text, &args, usage)?;
         let (mut h, mut u, mut f_g) = (None, None, 1.0);
-        for a in rest {
-            let (k, v) = a
-                .split_once('=')
-                .ok_or_else(|| bad(text, format!("`{a}`: expected key=value ({usage})")))?;
-            let x = v
-                .trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite() && *x > 0.0)
-                .ok_or_else(|| {
-                    bad(
-                        text,
-                        format!(
-                            "{}: expected a positive number, found `{}`",
-                            k.trim(),
-                            v.trim()
-                        ),
-                    )
-                })?;
-            match k.trim() {
-                "H" => h = Some(x),
-                "U" => u = Some(x),
-                "Fg" => f_g = x,
+        for (k, v) in settings {
+            match k {
+                "H" => h = Some(positive(text, k, v)?),
+                "U" => u = Some(positive(text, k, v)?),
+                "Fg" => f_g = positive(text, k, v)?,
                 other => {
                     return Err(bad(
                         text,
