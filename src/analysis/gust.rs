@@ -164,6 +164,21 @@ fn peak_time(
     Ok((t, sign))
 }
 
+/// The signed value of output `k` at its largest `|y|` and the time of
+/// it (f64): the peak of [`peak`] with its sign and time, for reports.
+pub fn peak_response(
+    m: &StateSpace<f64>,
+    k: usize,
+    gust: &OneMinusCosine,
+) -> Result<(f64, f64), GustError> {
+    let (t, _) = peak_time(m, k, gust)?;
+    let g = m.input_index("w_gust").ok_or(GustError::NoGustInput)?;
+    let tg = 2.0 * gust.h / m.speed;
+    let omega = std::f64::consts::PI * m.speed / gust.h;
+    let (mm, c) = system(m, k, g, &omega, &gust.u);
+    Ok((t, c.dot(&state_at(&mm, t, tg)?)))
+}
+
 /// `M` with the generator off (after the gust).
 fn off(mm: &DMatrix<f64>) -> DMatrix<f64> {
     let mut o = mm.clone();
@@ -213,6 +228,28 @@ pub fn design_velocity_ft<T: Scalar>(h_ft: f64, altitude_ft: T, sigma: T, f_g: f
         (a - 15_000.0) * ((20.86 - 44.0) / 45_000.0) + 44.0
     };
     sigma.sqrt().recip() * u_ref * (f_g * (h_ft / 350.0).powf(1.0 / 6.0))
+}
+
+/// The rule's tuning range of gradient distances, 30 to 350 ft by 16 ft
+/// (21 values), in the file's length unit (`length_to_m` metres each).
+pub fn tuning_distances(length_to_m: f64) -> Vec<f64> {
+    let ft = crate::vehicle::units::FT / length_to_m;
+    (0..=20).map(|i| (30.0 + 16.0 * i as f64) * ft).collect()
+}
+
+/// The rule's design velocity ([`design_velocity_ft`]) for gradient
+/// distance `h` (file length) at `v`'s ISA altitude, in the file's speed
+/// unit and in `T` (the altitude's and density's derivatives); `None` when
+/// the file gives a density instead of an altitude.
+pub fn rule_velocity<T: Scalar>(v: &crate::vehicle::Vehicle<T>, h: f64, f_g: f64) -> Option<T> {
+    // file lengths per ft, file speeds per ft/s, sea-level density
+    let ft = crate::vehicle::units::FT / v.units.length_to_m();
+    let rho0 = crate::vehicle::atmosphere::RHO0 * v.units.density_from_si();
+    let altitude = match &v.flight.air {
+        crate::vehicle::Air::Altitude(a) => a.clone() / ft,
+        crate::vehicle::Air::Density(_) => return None,
+    };
+    Some(design_velocity_ft(h / ft, altitude, v.density() / rho0, f_g) * ft)
 }
 
 #[cfg(test)]

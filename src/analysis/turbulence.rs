@@ -259,6 +259,38 @@ pub fn rms<T: Scalar>(
     Ok((rate / var).sqrt() / (2.0 * std::f64::consts::PI))
 }
 
+/// The one-sided power spectral density of output `k` of `m` in `turb`
+/// at each `w` (rad/s): `Phi_y(w) = |G(j w)|^2 / pi`, `G` the transfer
+/// function from unit white noise through the filter to the output, so
+/// that `int_0^inf Phi_y dw` is the variance `C P C^T` (output unit^2 per
+/// rad/s). A frequency on a pole is an error.
+pub fn psd(
+    m: &StateSpace<f64>,
+    k: usize,
+    turb: &Turbulence,
+    omegas: &[f64],
+) -> Result<Vec<f64>, TurbulenceError> {
+    use nalgebra::Complex;
+    let Augmented { a, b, c, .. } = augment(m, turb)?;
+    // stable: no frequency is a pole
+    check_stable(&a)?;
+    let n = a.nrows();
+    let ac = a.map(|x| Complex::new(x, 0.0));
+    let bc = b.map(|x| Complex::new(x, 0.0));
+    omegas
+        .iter()
+        .map(|&w| {
+            let s = DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, w) - &ac;
+            let x = s
+                .lu()
+                .solve(&bc)
+                .ok_or(TurbulenceError::Lyapunov(LyapunovError::Singular))?;
+            let g: Complex<f64> = (0..n).map(|i| x[(i, 0)] * c[(k, i)]).sum();
+            Ok(g.norm_sqr() / std::f64::consts::PI)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

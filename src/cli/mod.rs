@@ -13,6 +13,7 @@ mod aero;
 mod analyze;
 mod csv_out;
 mod export;
+mod gust;
 mod optimize;
 mod paths;
 mod response;
@@ -192,6 +193,8 @@ pub enum Command {
     },
     /// Step or impulse responses of several models to one control deflection (paper Figures 4, 12, 14-17).
     Response(Box<ResponseArgs>),
+    /// Gust loads: 1-cos gust peaks over gradient distances, RMS and zero-crossing rates in turbulence, PSDs.
+    Gust(Box<gust::GustArgs>),
     /// JSON-lines evaluation server on stdin/stdout: values and exact Jacobians for external optimizers.
     Serve(serve::ServeArgs),
     /// Derivatives from the geometry (vortex lattice / strip theory), beside the file's tables.
@@ -508,6 +511,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             csv,
         } => tf::tf(&file, &output, &input, &model, speed, json, csv.as_deref()),
         Command::Response(args) => response::response(*args),
+        Command::Gust(args) => gust::run(&args),
         Command::Trim {
             file,
             speeds,

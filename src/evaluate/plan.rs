@@ -86,29 +86,19 @@ pub(crate) enum Plan {
 pub(crate) enum GustVelocity {
     /// Given, file speed unit.
     Given(f64),
-    /// 14 CFR 25.341 at the file's altitude: in `T` through the density.
-    Rule {
-        f_g: f64,
-        /// File length per ft, file speed per ft/s, sea-level density.
-        ft: f64,
-        fps: f64,
-        rho0: f64,
-    },
+    /// 14 CFR 25.341 at the file's altitude: in `T` through the density
+    /// ([`crate::analysis::gust::rule_velocity`]).
+    Rule { f_g: f64 },
 }
 
 impl GustVelocity {
     /// The velocity for gradient distance `h` (file length) at `v`'s
-    /// altitude and density.
+    /// altitude and density (a file with a density never plans `Rule`).
     pub fn at<T: crate::Scalar>(&self, h: f64, v: &Vehicle<T>) -> T {
         match *self {
             GustVelocity::Given(u) => T::cst(u),
-            GustVelocity::Rule { f_g, ft, fps, rho0 } => {
-                let altitude = match &v.flight.air {
-                    crate::vehicle::Air::Altitude(a) => a.clone() / ft,
-                    crate::vehicle::Air::Density(_) => T::zero(),
-                };
-                crate::analysis::gust::design_velocity_ft(h / ft, altitude, v.density() / rho0, f_g)
-                    * fps
+            GustVelocity::Rule { f_g } => {
+                crate::analysis::gust::rule_velocity(v, h, f_g).unwrap_or_else(T::zero)
             }
         }
     }
@@ -381,15 +371,9 @@ impl Base {
             }
             Output::GustPeak { output, h, u, f_g } => {
                 let k = output_idx(output)?;
-                let ft = 0.3048 / v.units.length_to_m();
                 let velocity = match (u, &v.flight.air) {
                     (Some(u), _) => GustVelocity::Given(*u),
-                    (None, crate::vehicle::Air::Altitude(_)) => GustVelocity::Rule {
-                        f_g: *f_g,
-                        ft,
-                        fps: ft,
-                        rho0: 1.225 * v.units.density_from_si(),
-                    },
+                    (None, crate::vehicle::Air::Altitude(_)) => GustVelocity::Rule { f_g: *f_g },
                     (None, crate::vehicle::Air::Density(_)) => {
                         return Err(AnalysisError::Unavailable {
                             output: name,
@@ -405,8 +389,7 @@ impl Base {
                     Some(h) => *h,
                     None => {
                         let mut best = (f64::NEG_INFINITY, 0.0);
-                        for i in 0..=20 {
-                            let hh = (30.0 + 16.0 * i as f64) * ft;
+                        for hh in crate::analysis::gust::tuning_distances(v.units.length_to_m()) {
                             let uu = velocity.at(hh, v);
                             let p = crate::analysis::gust::peak(m, k, hh, &uu).map_err(|e| {
                                 AnalysisError::Unavailable {

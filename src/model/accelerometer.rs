@@ -22,6 +22,14 @@
 //! for SEA, whose residualization then handles them: the modal
 //! accelerations vanish with `etadot = etaddot = 0`). These are the
 //! conventions of Schmidt's model of Geri (docs/six-dof.md).
+//!
+//! `nz_cg` is the acceleration of the mean axes' origin, the centre of
+//! gravity: `wdot - V thetadot`, no modal term (by the mean-axis
+//! constraints the elastic motion does not move it), so it needs no mode
+//! shapes; the elastic modes still reach it through the aerodynamic
+//! forces in the `w` row. A sensor on the structure at the centre of
+//! gravity is `nz(x=0,y=0)`, which adds the structure's own modal
+//! displacement there.
 
 use super::{ModelError, StateSpace};
 pub use crate::vehicle::Accelerometer;
@@ -102,7 +110,10 @@ pub fn append<T: Scalar>(
         if let Some(p) = p {
             terms.push((p, T::cst(acc.y)));
         }
-        for (i, &row) in etadot.iter().enumerate() {
+        // nz_cg: the mean axes' origin, whose motion the modes leave alone
+        // (the mean-axis constraints)
+        let modal = if acc.mean_axis { &[][..] } else { &etadot[..] };
+        for (i, &row) in modal.iter().enumerate() {
             let mode = &veh.modes[i];
             let Some(sh) = &mode.shape else {
                 return Err(fail(format!(

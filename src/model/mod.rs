@@ -76,7 +76,7 @@ pub fn signal_unit(name: &str, speed: &str, length: &str) -> Option<String> {
         "alpha" | "theta" | "theta_cb" | "beta" | "phi" | "psi" => Some("rad".into()),
         "q" | "p" | "r" => Some("rad/s".into()),
         n if n.starts_with("q_cb") || n == "p_cb" => Some("rad/s".into()),
-        n if n.starts_with("nz(") => Some(format!("{length}/s^2")),
+        n if n.starts_with("nz(") || n == crate::vehicle::NZ_CG => Some(format!("{length}/s^2")),
         _ => None,
     }
 }

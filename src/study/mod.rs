@@ -5,6 +5,7 @@
 pub mod analyze;
 pub mod blend_section;
 pub mod flutter;
+pub mod gust;
 pub mod optimize;
 pub mod output;
 pub mod residues;

@@ -61,6 +61,52 @@ pub fn parse_gust(option: &str, s: &str, v: &Vehicle<f64>) -> Result<f64, Error>
     Ok(file)
 }
 
+/// Parse a positive length given to `option`: a number in the file's
+/// length unit, or with a suffix `ft` or `m`. Returns file units.
+pub fn parse_length(option: &str, s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
+    match parse_signed_length(option, s, v)? {
+        x if x > 0.0 => Ok(x),
+        _ => Err(crate::study::invalid(format!(
+            "{option}: expected a positive length (file units, {}, or `<number>ft`, \
+             `<number>m`), found `{}`",
+            v.units.length(),
+            crate::fmt::printable(s.trim(), 40)
+        ))),
+    }
+}
+
+/// Parse a finite length of any sign (an altitude) given to `option`: a
+/// number in the file's length unit, or with a suffix `ft` or `m`.
+/// Returns file units.
+pub fn parse_signed_length(option: &str, s: &str, v: &Vehicle<f64>) -> Result<f64, Error> {
+    let t = s.trim();
+    let (num, suffix) = crate::vehicle::units::split_speed(t);
+    let per_m = 1.0 / v.units.length_to_m();
+    let f = match suffix.to_ascii_lowercase().as_str() {
+        "" => 1.0,
+        "ft" | "feet" => crate::vehicle::units::FT * per_m,
+        "m" => per_m,
+        other => {
+            return Err(crate::study::invalid(format!(
+                "{option}: unknown unit `{}` in `{}` (expected ft or m, or no unit for the \
+                 file's {})",
+                crate::fmt::printable(other, 20),
+                crate::fmt::printable(t, 40),
+                v.units.length()
+            )))
+        }
+    };
+    match num.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x * f),
+        _ => Err(crate::study::invalid(format!(
+            "{option}: expected a length (file units, {}, or `<number>ft`, \
+             `<number>m`), found `{}`",
+            v.units.length(),
+            crate::fmt::printable(t, 40)
+        ))),
+    }
+}
+
 /// A number with an optional speed-unit suffix: the number as typed, the
 /// unit's label, the value in file units.
 fn parse_velocity(

@@ -59,7 +59,7 @@ pub struct MassProps<T> {
     pub x_cg: Option<f64>,
 }
 
-/// One accelerometer output `nz(x=..,y=..)` of the models
+/// One accelerometer output `nz(x=..,y=..)` (or the mean-axis `nz_cg`) of the models
 /// ([`crate::model::accelerometer`]): its output name and its point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Accelerometer {
@@ -69,13 +69,27 @@ pub struct Accelerometer {
     pub x: f64,
     /// To the right, file length unit.
     pub y: f64,
+    /// `nz_cg`: the acceleration of the mean axes' origin (the centre of
+    /// gravity), without any modal displacement term.
+    pub mean_axis: bool,
 }
+
+/// The output name of the mean-axis load factor.
+pub const NZ_CG: &str = "nz_cg";
 
 impl Accelerometer {
     /// The accelerometer an output name asks for: `None` when the name is
     /// not of the form `nz(..)`, the reason when it is but does not read as
     /// `nz(x=<number>,y=<number>)`.
     pub fn parse(name: &str) -> Option<Result<Accelerometer, String>> {
+        if name.trim() == NZ_CG {
+            return Some(Ok(Accelerometer {
+                name: NZ_CG.to_string(),
+                x: 0.0,
+                y: 0.0,
+                mean_axis: true,
+            }));
+        }
         let inner = name.trim().strip_prefix("nz(")?.strip_suffix(')');
         let bad = || {
             Err(
@@ -109,6 +123,7 @@ impl Accelerometer {
                 name: name.to_string(),
                 x,
                 y,
+                mean_axis: false,
             })),
             _ => Some(bad()),
         }

@@ -9,6 +9,7 @@ mod charts;
 mod export;
 mod feedback_study;
 mod fuzz_inputs;
+mod gust_command;
 mod layers;
 mod optimize_study;
 mod readme;

@@ -99,6 +99,59 @@ fn nz_is_the_derivative_of_the_velocities_at_the_point() {
     }
 }
 
+/// `nz_cg`, the acceleration of the mean axes' origin, reads
+/// `V alphadot - V q` with no modal term, from the states' own history (as above, to
+/// 2e-3 of the peak), on mAEWing2, whose modes have no shapes (an
+/// `nz(x=..,y=..)` there is an error), in the fully elastic model, where the
+/// modes still move it through the aerodynamic forces: its response to a
+/// flap step differs from the rigid model's by more than 5 % of the peak.
+#[test]
+fn nz_cg_is_the_mean_axis_acceleration() {
+    let v = load("studies/maewing2.toml");
+    assert!(with_requested(&v, &["nz(x=0,y=0)"])
+        .ok()
+        .flatten()
+        .and_then(|w| assemble(&w, ModelKind::Elastic).ok())
+        .is_none());
+    let w = with_requested(&v, &["nz_cg"]).unwrap().unwrap();
+    let dt = 1e-5;
+    let n = 20_000;
+    let mut peaks = Vec::new();
+    let mut histories = Vec::new();
+    for kind in [ModelKind::Elastic, ModelKind::Rigid] {
+        let m = assemble(&w, kind).expect("model builds");
+        let k = m.output_index("nz_cg").expect("nz_cg");
+        let j = m.input_index("delta_4").expect("flap");
+        let mut row = vec![0.0; m.inputs.len()];
+        row[j] = 0.01;
+        let u = vec![row; n];
+        let out = simulate(&m, &u, dt).expect("simulates");
+        let st = simulate(&states_only(&m), &u, dt).expect("simulates");
+        let s = |name: &str| m.state_index(name).expect("state");
+        let d = |i: usize, t: usize| (st.y[i][t + 1] - st.y[i][t - 1]) / (2.0 * dt);
+        let peak = out.y[k].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for t in (50..n - 1).step_by(997) {
+            let want = m.speed * d(s("alpha"), t) - m.speed * st.y[s("q")][t];
+            assert!(
+                (out.y[k][t] - want).abs() <= 2e-3 * peak,
+                "{kind} t = {}: {} vs {want}",
+                t as f64 * dt,
+                out.y[k][t]
+            );
+        }
+        peaks.push(peak);
+        histories.push(out.y[k].clone());
+    }
+    let diff = histories[0]
+        .iter()
+        .zip(&histories[1])
+        .fold(0.0f64, |a, (e, r)| a.max((e - r).abs()));
+    assert!(
+        diff > 0.05 * peaks[0],
+        "elastic and rigid nz_cg differ: {diff}"
+    );
+}
+
 /// In a six-DOF model a point off the centerline also feels the roll
 /// acceleration: two accelerometers `y` apart at the same `x` differ by `y
 /// pdot` plus their mode-shape terms; on the rigid model by `y pdot`

@@ -133,6 +133,42 @@ fn lyapunov_rms_equals_the_integral_of_the_output_psd() {
     }
 }
 
+/// The output PSD of `flexdyn::analysis::turbulence::psd` (what `flexdyn
+/// gust` prints and plots) equals `|G(jw)|^2 Phi(w)` with the Dryden
+/// spectrum written out and `G` from the model's own gust column (no
+/// filter): 1e-9 relative at 0.01 to 1000 rad/s, through Geri's
+/// resonances; for a wing-tip accelerometer with direct gust feedthrough
+/// too.
+#[test]
+fn the_output_psd_is_the_gain_squared_times_the_spectrum() {
+    use flexdyn::analysis::turbulence::{psd, Spectrum, Turbulence};
+    let outs = ["q_cb", "nz(x=0.5,y=4)", "nz_cg"];
+    let v0 = stable_geri("studies/geri.toml");
+    let v = accelerometer::with_requested(&v0, &outs).unwrap().unwrap();
+    let m = assemble(&v, ModelKind::Elastic).unwrap();
+    let g = m.input_index("w_gust").unwrap();
+    let (sigma, scale) = (1.5, 300.0);
+    let tau = scale / v.flight.speed;
+    let turb = Turbulence {
+        spectrum: Spectrum::Dryden,
+        sigma,
+        scale,
+    };
+    let ws: Vec<f64> = (0..=50)
+        .map(|i| 10f64.powf(-2.0 + 5.0 * i as f64 / 50.0))
+        .collect();
+    for out in outs {
+        let k = m.output_index(out).unwrap();
+        let b = m.b.column(g).into_owned();
+        let c = m.c.row(k).transpose();
+        let got = psd(&m, k, &turb, &ws).unwrap();
+        for (w, p) in ws.iter().zip(&got) {
+            let want = gain2(&m.a, &b, &c, m.d[(k, g)], *w) * dryden(sigma, tau, *w);
+            assert!((p / want - 1.0).abs() < 1e-9, "{out} at {w}: {p} vs {want}");
+        }
+    }
+}
+
 /// Exact gradients of `rms` (Dryden and von Karman) and `n0` against
 /// central differences on Geri (6 modes) and mAEWing2 (3 modes), in a
 /// rigid, a modal, a speed and an inertia parameter (bound 1e-5 of the
