@@ -151,6 +151,8 @@ pub struct Augmented<T> {
     /// Per output, the gust feedthrough `D[:, w_gust]` (the augmented `D`
     /// is zero: the filters are strictly proper).
     pub d_gust: Vec<T>,
+    /// The filter's output row `c_f` (the gust velocity is `c_f x_f`).
+    pub cf: Vec<T>,
 }
 
 /// The model with the shaping filter of `turb` on its input `w_gust`.
@@ -187,7 +189,14 @@ pub fn augment<T: Scalar>(
         }
     }
     let d_gust: Vec<T> = (0..ny).map(|r| m.d[(r, g)].clone()).collect();
-    Ok(Augmented { a, b, c, d_gust })
+    let cf = (0..nf).map(|k| cf[(0, k)].clone()).collect();
+    Ok(Augmented {
+        a,
+        b,
+        c,
+        d_gust,
+        cf,
+    })
 }
 
 /// `J = c P c^T` of the stable `(a, b)` (P from `a P + P a^T + b b^T = 0`)
@@ -221,6 +230,63 @@ pub fn quadratic_cost<T: Scalar>(
     Ok(e.clone() - T::cst(e.re()) + T::cst(j0))
 }
 
+/// Cotangents of a value `y` on the matrices of a stable `(a, b)` with
+/// output row `c`: `dy = <G_a, da> + <G_b, db> + <G_c, dc>` (Frobenius).
+#[derive(Debug, Clone)]
+pub struct CostCotangent {
+    pub value: f64,
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+}
+
+/// The cotangents of the RMS `sqrt(c P c^T)` (`zero_crossings = false`)
+/// or of `N0 = (1 / 2 pi) sqrt(c a P a^T c^T / c P c^T)` of the stable
+/// `(a, b)` with output row `c` (1 x n), in f64, for the reverse pass:
+///
+/// - `J = c P c^T`: `dJ = <2 Q P, da> + <2 Q B, db> + <2 c P, dc>` with
+///   `a^T Q + Q a + c^T c = 0` (P and Q symmetric);
+/// - the rate `J_r` of `c_r = c a`: the same with `Q_r` of `c_r`, plus the
+///   terms of `dc_r = dc a + c da`: `<2 c^T c_r P, da>` and
+///   `<2 c_r P a^T, dc>`;
+/// - `d sqrt(J) = dJ / (2 sqrt J)`, `dN0 = (N0 / 2)(dJ_r / J_r - dJ / J)`.
+pub fn cost_cotangent(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    zero_crossings: bool,
+) -> Result<CostCotangent, TurbulenceError> {
+    let p = lyapunov(a, &(b * b.transpose()))?;
+    let q = lyapunov(&a.transpose(), &(c.transpose() * c))?;
+    let cp = c * &p;
+    let j = (&cp * c.transpose())[(0, 0)];
+    let (ga, gb, gc) = (&q * &p * 2.0, &q * b * 2.0, &cp * 2.0);
+    if !zero_crossings {
+        let s = 0.5 / j.sqrt();
+        return Ok(CostCotangent {
+            value: j.sqrt(),
+            a: ga * s,
+            b: gb * s,
+            c: gc * s,
+        });
+    }
+    let cr = c * a;
+    let qr = lyapunov(&a.transpose(), &(cr.transpose() * &cr))?;
+    let crp = &cr * &p;
+    let jr = (&crp * cr.transpose())[(0, 0)];
+    let gar = &qr * &p * 2.0 + c.transpose() * &crp * 2.0;
+    let gbr = &qr * b * 2.0;
+    let gcr = &crp * a.transpose() * 2.0;
+    let n0 = (jr / j).sqrt() / (2.0 * std::f64::consts::PI);
+    let (sr, sv) = (0.5 * n0 / jr, -0.5 * n0 / j);
+    Ok(CostCotangent {
+        value: n0,
+        a: gar * sr + ga * sv,
+        b: gbr * sr + gb * sv,
+        c: gcr * sr + gc * sv,
+    })
+}
+
 /// The largest real part of `a`'s eigenvalues, or the error of an
 /// unstable one (f64 check before any solve).
 pub fn check_stable(a: &DMatrix<f64>) -> Result<(), TurbulenceError> {
@@ -241,7 +307,9 @@ pub fn rms<T: Scalar>(
     turb: &Turbulence,
     zero_crossings: bool,
 ) -> Result<T, TurbulenceError> {
-    let Augmented { a, b, c, d_gust: d } = augment(m, turb)?;
+    let Augmented {
+        a, b, c, d_gust: d, ..
+    } = augment(m, turb)?;
     check_stable(&a.map(|x| x.re()))?;
     let ck = c.rows(k, 1).into_owned();
     let var = quadratic_cost(&a, &b, &ck)?;

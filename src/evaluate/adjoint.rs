@@ -17,7 +17,11 @@
 //! - `ks_damping`: one cotangent on `A(V_k)` per grid speed (softmax
 //!   weights of the damping-ratio cotangents, `evaluate::adjoint_ks`);
 //! - residue magnitudes `|R_kij|`: cotangents on `A`, `B` and `C`
-//!   (`evaluate::adjoint_residue`, `model::adjoint_io`).
+//!   (`evaluate::adjoint_residue`, `model::adjoint_io`);
+//! - `rms(..)` and `n0(..)` of outputs without gust feedthrough: the
+//!   adjoint Lyapunov cotangents on `A`, `B` and `C` plus the filter's
+//!   speed derivative, a scalar times the speed's forward derivative
+//!   (`evaluate::adjoint_turbulence`).
 //!
 //! Every other output (zeros, DC gains, `B`/`C`/`D` entries, SEA
 //! derivatives), and every output of a feedback or geometry-derived
@@ -60,6 +64,9 @@ struct Job {
     /// `None`: the design's flight speed; `Some(V0)`: a crossing's speed.
     speed: Option<f64>,
     g: Cot,
+    /// The value's derivative in the flight speed besides the model's
+    /// (the turbulence filter's), times `dV/dp` in the forward blocks.
+    dv: f64,
     /// The cotangent carried to the open-loop model (filled by the pass;
     /// `None` if that failed).
     g_open: Option<Cot>,
@@ -92,11 +99,12 @@ pub(crate) fn fill(
         let (Ok(plan), Ok(_)) = (plan, res) else {
             continue;
         };
-        for (speed, g) in cotangents(v, base, plan) {
+        for (speed, g, dv) in cotangents(v, base, plan) {
             jobs.push(Job {
                 output: i,
                 speed,
                 g,
+                dv,
                 g_open: None,
             });
         }
@@ -232,8 +240,12 @@ pub(crate) fn fill(
                     }
                 };
                 let d = y.eps.unwrap_generic(Const::<BLOCK>, U1);
+                let dv = match job.dv {
+                    0.0 => None,
+                    _ => Some(vd_at.flight.speed.eps.unwrap_generic(Const::<BLOCK>, U1)),
+                };
                 for (pos, &k) in block.iter().enumerate() {
-                    g[k] = d[pos];
+                    g[k] = d[pos] + dv.as_ref().map_or(0.0, |s| job.dv * s[pos]);
                 }
             }
         }
@@ -271,17 +283,40 @@ enum Either<T: Scalar> {
 /// that `A`), or `None` if the plan is not of that form.
 /// The cotangents of a plan's value (one per speed of the model they live
 /// on), empty if the plan is not of that form.
-fn cotangents(v: &Vehicle<f64>, base: &Base, plan: &Plan) -> Vec<(Option<f64>, Cot)> {
-    if let Plan::Ks { opts, speeds, .. } = plan {
-        return super::adjoint_ks::ks_cotangents(v, base.kind, speeds, opts)
-            .map(|list| {
-                list.into_iter()
-                    .map(|(s, g)| (Some(s), Cot::A(g)))
-                    .collect()
+fn cotangents(v: &Vehicle<f64>, base: &Base, plan: &Plan) -> Vec<(Option<f64>, Cot, f64)> {
+    match plan {
+        Plan::Ks { opts, speeds, .. } => {
+            super::adjoint_ks::ks_cotangents(v, base.kind, speeds, opts)
+                .map(|list| {
+                    list.into_iter()
+                        .map(|(s, g)| (Some(s), Cot::A(g), 0.0))
+                        .collect()
+                })
+                .unwrap_or_default()
+        }
+        Plan::Turbulence {
+            output,
+            turbulence,
+            zero_crossings,
+        } => base
+            .model
+            .output_index(output)
+            .and_then(|k| {
+                super::adjoint_turbulence::turbulence_cotangent(
+                    &base.model,
+                    k,
+                    turbulence,
+                    *zero_crossings,
+                )
             })
-            .unwrap_or_default();
+            .map(|(g, dv)| (None, Cot::Full(g), dv))
+            .into_iter()
+            .collect(),
+        _ => cotangent(base, plan)
+            .map(|(s, g)| (s, g, 0.0))
+            .into_iter()
+            .collect(),
     }
-    cotangent(base, plan).into_iter().collect()
 }
 
 fn cotangent(base: &Base, plan: &Plan) -> Option<(Option<f64>, Cot)> {

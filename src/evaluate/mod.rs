@@ -31,6 +31,7 @@
 pub mod adjoint;
 mod adjoint_ks;
 mod adjoint_residue;
+mod adjoint_turbulence;
 pub mod compute;
 pub mod design;
 pub mod flap;
