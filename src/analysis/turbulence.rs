@@ -94,6 +94,11 @@ pub enum TurbulenceError {
     Feedthrough { output: String },
     #[error("the model has no gust input `w_gust`")]
     NoGustInput,
+    #[error(
+        "`{output}` does not respond to the gust (its variance is 0): its zero-crossing rate is \
+         undefined"
+    )]
+    NoResponse { output: String },
     #[error("{0}")]
     Lyapunov(#[from] LyapunovError),
 }
@@ -315,6 +320,11 @@ pub fn rms<T: Scalar>(
     let var = quadratic_cost(&a, &b, &ck)?;
     if !zero_crossings {
         return Ok(var.sqrt());
+    }
+    if var.re() <= 0.0 {
+        return Err(TurbulenceError::NoResponse {
+            output: m.outputs[k].clone(),
+        });
     }
     // the rate C (A x + B w): finite only without white noise, C B = 0
     let cb = (&ck * &b)[(0, 0)].re();

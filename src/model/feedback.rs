@@ -26,6 +26,11 @@
 //! u = M^-1 (K C x + r + K d_w w)
 //! b_w,cl = b_w + B M^-1 K d_w     d_w,cl = d_w + D M^-1 K d_w
 //! ```
+//!
+//! The closed loop also has an output per fed-back control, named as the
+//! control (`delta_4`): its commanded deflection `u_j`, the `j`-th row of
+//! `M^-1 (K C x + r + K d_w w)` (rad), for flap-activity RMS bounds and
+//! responses.
 
 use super::{ModelError, StateSpace};
 use crate::vehicle::Vehicle;
@@ -91,6 +96,14 @@ pub fn close_loop<T: Scalar>(
         return Err(ModelError::AlgebraicLoop { rcond: 0.0 });
     };
     let (b_cl, d_cl) = (&b * &minv, &d * &minv);
+    // the commands of the fed-back controls, as output rows
+    let mut fed: Vec<usize> = veh
+        .feedback
+        .iter()
+        .flat_map(|f| f.controls.clone())
+        .collect();
+    fed.sort_unstable();
+    fed.dedup();
     let b_w = open.b.columns(nu, open.b.ncols() - nu) + &b * &z;
     let d_w = open.d.columns(nu, open.d.ncols() - nu) + &d * &z;
     let join = |ctrl: DMatrix<T>, w: DMatrix<T>| {
@@ -99,11 +112,30 @@ pub fn close_loop<T: Scalar>(
         out.columns_mut(ctrl.ncols(), w.ncols()).copy_from(&w);
         out
     };
+    let c_cl = &open.c + &d * &x;
+    let d_all = join(d_cl, d_w);
+    let (ny, ns, ni) = (c_cl.nrows(), c_cl.ncols(), d_all.ncols());
+    let mut c = DMatrix::<T>::zeros(ny + fed.len(), ns);
+    let mut dd = DMatrix::<T>::zeros(ny + fed.len(), ni);
+    c.rows_mut(0, ny).copy_from(&c_cl);
+    dd.rows_mut(0, ny).copy_from(&d_all);
+    for (r, &j) in fed.iter().enumerate() {
+        c.row_mut(ny + r).copy_from(&x.row(j));
+        for l in 0..nu {
+            dd[(ny + r, l)] = minv[(j, l)].clone();
+        }
+        for l in 0..ni - nu {
+            dd[(ny + r, nu + l)] = z[(j, l)].clone();
+        }
+    }
+    let mut outputs = open.outputs.clone();
+    outputs.extend(fed.iter().map(|&j| open.inputs[j].clone()));
     Ok(StateSpace {
         a: &open.a + &b * &x,
-        c: &open.c + &d * &x,
+        c,
         b: join(b_cl, b_w),
-        d: join(d_cl, d_w),
+        d: dd,
+        outputs,
         ..open
     })
 }
@@ -141,6 +173,20 @@ mod tests {
         }
         let scale = want.amax();
         assert!((&cl.a - &want).amax() <= 1e-12 * scale);
+        // the fed-back controls' commands: u = K C x + r, rows after the
+        // open loop's outputs
+        let (c0, c2) = (
+            cl.output_index("delta_1").unwrap(),
+            cl.output_index("delta_3").unwrap(),
+        );
+        assert_eq!((c0, c2), (open.outputs.len(), open.outputs.len() + 1));
+        for s in 0..want.ncols() {
+            assert!((cl.c[(c0, s)] - 0.03 * open.c[(o, s)]).abs() <= 1e-15);
+            assert!((cl.c[(c2, s)] + 0.4 * 0.03 * open.c[(o, s)]).abs() <= 1e-15);
+        }
+        assert_eq!(cl.d[(c0, 0)], 1.0);
+        assert_eq!(cl.d[(c2, 2)], 1.0);
+        assert_eq!(cl.d[(c0, 2)], 0.0);
         assert_eq!(cl.b, open.b);
         // the gust column (not fed back) is the open loop's: D = 0 here
         let j = cl.inputs.len() - 1;
@@ -188,7 +234,14 @@ mod tests {
             .unwrap();
         let (b, d) = (&open.b * &minv, &open.d * &minv);
         let tol = 1e-12 * b.amax().max(d.amax());
-        assert!((&cl.b - &b).amax() <= tol && (&cl.d - &d).amax() <= tol);
+        let ny = open.outputs.len();
+        assert!((&cl.b - &b).amax() <= tol && (cl.d.rows(0, ny) - &d).amax() <= tol);
+        // the flap commands move with the gust: u = M^-1 K d_w w
+        let w = (&minv * &k).column(o).into_owned() * open.d[(o, j)];
+        for (r, c) in [(ny, 1), (ny + 1, 3)] {
+            assert_eq!(cl.outputs[r], v.controls[c].name);
+            assert!((cl.d[(r, j)] - w[c]).abs() <= tol, "{r}");
+        }
         assert!((cl.b.column(j) - open.b.column(j)).amax() > 1e-6 * open.b.column(j).amax());
     }
 }

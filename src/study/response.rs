@@ -233,6 +233,10 @@ pub struct ResponseDoc {
 
 /// Unit of an output in state units.
 pub fn output_unit(name: &str, v: &Vehicle<f64>) -> String {
+    if v.controls.iter().any(|c| c.name == name) {
+        // a fed-back control's command (closed loop)
+        return "rad".into();
+    }
     crate::model::signal_unit(name, v.units.speed(), v.units.length()).unwrap_or_else(|| "-".into())
 }
 

@@ -9,6 +9,7 @@ mod charts;
 mod export;
 mod feedback_study;
 mod fuzz_inputs;
+mod gla_study;
 mod gust_command;
 mod layers;
 mod optimize_study;

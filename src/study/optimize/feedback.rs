@@ -211,6 +211,10 @@ pub struct FeedbackDoc {
     /// File speed units per knot (the report writes knots).
     #[serde(skip)]
     pub kt: f64,
+    /// The section minimizes the feedback effort (flutter suppression);
+    /// else the loop serves another objective (gust-load alleviation).
+    #[serde(skip)]
+    pub effort: bool,
 }
 
 fn effort_of(v: &Vehicle<f64>) -> f64 {
@@ -309,7 +313,12 @@ pub fn feedback_doc(
     start: &Vehicle<f64>,
     end: &Vehicle<f64>,
 ) -> Result<FeedbackDoc, Error> {
-    let (open_loop, open_sweep) = state(start, built, plan)?;
+    // the open loop: the start design with every gain 0
+    let mut open = start.clone();
+    for l in &mut open.feedback {
+        l.gain = 0.0;
+    }
+    let (open_loop, open_sweep) = state(&open, built, plan)?;
     let (closed_loop, closed_sweep) = state(end, built, plan)?;
     let mut margins = Vec::new();
     for &s in &plan.margins {
@@ -378,5 +387,6 @@ pub fn feedback_doc(
         schedule,
         sweeps: (open_sweep, closed_sweep),
         kt: SpeedUnit::Kt.to_file(start.units),
+        effort: built.effort,
     })
 }

@@ -36,9 +36,13 @@ impl FeedbackDoc {
                 format!("{} kt", kt(s))
             })
         };
+        let (title, open) = match self.effort {
+            true => ("Flutter-suppression feedback", "the start design"),
+            false => ("Feedback loop", "every [[feedback]] gain 0"),
+        };
         let mut md = format!(
-            "## Flutter-suppression feedback\n\nLoop {}: `{}` fed back to the blended command of \
-             {} (`u = gain * blend * {}`, rad per output unit). Open loop: the start design; \
+            "## {title}\n\nLoop {}: `{}` fed back to the blended command of \
+             {} (`u = gain * blend * {}`, rad per output unit). Open loop: {open}; \
              closed loop: the optimum. `||K||_F^2 = sum gain^2 |blend|^2`.\n\n",
             self.loop_index,
             self.output,

@@ -116,6 +116,9 @@ impl OptimizeDoc {
         if let Some(f) = &self.feedback {
             f.write_files(dir)?;
         }
+        if let Some(g) = &self.gust {
+            g.write_files(dir)?;
+        }
         if let Some(l) = &self.layout {
             l.write_files(dir)?;
         }

@@ -9,6 +9,7 @@ pub mod feedback;
 mod feedback_report;
 mod fields;
 pub mod files;
+pub mod gust;
 pub mod layout;
 mod report;
 pub mod run;

@@ -163,6 +163,9 @@ impl OptimizeDoc {
         if let Some(f) = &self.feedback {
             md.push_str(&f.markdown());
         }
+        if let Some(g) = &self.gust {
+            md.push_str(&g.markdown());
+        }
         if let Some(l) = &self.layout {
             md.push_str(&l.markdown(self.length_unit));
         }

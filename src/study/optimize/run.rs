@@ -148,6 +148,9 @@ pub struct OptimizeDoc {
     /// `[optimize.suppression]`: open and closed loop, margins, gain schedule.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub feedback: Option<super::feedback::FeedbackDoc>,
+    /// `[optimize.gust]`: gust loads of the open and the closed loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gust: Option<super::gust::GustReportDoc>,
     /// The aircraft file's length unit (flap edges).
     #[serde(skip)]
     pub length_unit: &'static str,
@@ -216,6 +219,10 @@ pub fn run(
         None => None,
     };
     let layout = layout(&built, &ends.vehicle)?;
+    let gust = match &built.gust {
+        Some(spec) => Some(super::gust::gust_report(&built, spec, &ends.vehicle)?),
+        None => None,
+    };
     let doc = OptimizeDoc {
         method: sol.method.clone(),
         model: built.model.name(),
@@ -236,6 +243,7 @@ pub fn run(
         scaled,
         final_flutter,
         feedback,
+        gust,
         layout,
         aircraft_toml: crate::vehicle::write::to_toml(
             &ends.vehicle,

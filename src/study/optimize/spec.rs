@@ -48,6 +48,8 @@ pub struct OptimizeSpec {
     pub residuals: Vec<ResidualSpec>,
     /// `[optimize.suppression]`: the flutter-suppression report of a loop.
     pub suppression: Option<super::feedback::FeedbackSpec>,
+    /// `[optimize.gust]`: gust loads of the optimum against the open loop.
+    pub gust: Option<super::gust::GustReportSpec>,
 }
 
 fn elastic() -> String {
@@ -131,6 +133,7 @@ pub(crate) const OPTIMIZE_KEYS: Section = Section {
     keys: crate::vehicle::file::fields_of::<OptimizeSpec>,
     children: &[
         ("suppression", &super::feedback::FEEDBACK_KEYS),
+        ("gust", &super::gust::GUST_KEYS),
         ("variables", &VARIABLE_KEYS),
         ("objective", &OBJECTIVE_KEYS),
         ("constraints", &CONSTRAINT_KEYS),
@@ -170,6 +173,8 @@ pub struct Built {
     pub effort: bool,
     /// `[optimize.suppression]`, checked.
     pub feedback: Option<super::feedback::FeedbackPlan>,
+    /// `[optimize.gust]`, checked.
+    pub gust: Option<crate::study::gust::GustSpec>,
 }
 
 impl Built {
@@ -214,6 +219,7 @@ impl OptimizeSpec {
             .as_ref()
             .map(|f| f.plan(file, v, &constraints))
             .transpose()?;
+        let gust = self.gust.as_ref().map(|g| g.plan(file, v)).transpose()?;
         let problem = problem(
             file,
             &settings,
@@ -233,6 +239,7 @@ impl OptimizeSpec {
             residuals,
             effort,
             feedback,
+            gust,
         })
     }
 
