@@ -58,6 +58,7 @@ pub fn applies(veh: &Vehicle<f64>) -> bool {
         && !veh.derives_from_geometry()
         && veh.six_dof.is_none()
         && veh.accelerometers.is_empty()
+        && veh.loads.is_empty()
 }
 
 /// Whether a registry parameter is a local coefficient whose cotangent

@@ -429,10 +429,11 @@ pub fn residualize<T: Scalar>(
 /// ([`super::feedback::close_loop`]; open loop: gains 0).
 pub fn assemble<T: Scalar>(veh: &Vehicle<T>, kind: ModelKind) -> Result<StateSpace<T>, ModelError> {
     use super::accelerometer::append;
+    let loads = super::loads::append;
     let open = match kind {
         ModelKind::Rigid => append(veh, rigid(veh))?,
-        ModelKind::Elastic => append(veh, elastic(veh))?,
-        ModelKind::Sea => residualize(veh, &append(veh, elastic(veh))?)?,
+        ModelKind::Elastic => loads(veh, append(veh, elastic(veh))?),
+        ModelKind::Sea => residualize(veh, &loads(veh, append(veh, elastic(veh))?))?,
     };
     super::feedback::close_loop(veh, open)
 }

@@ -17,6 +17,7 @@ pub mod assemble;
 pub mod derivatives;
 pub mod feedback;
 pub mod gust;
+pub mod loads;
 pub mod six_dof;
 
 pub use assemble::{

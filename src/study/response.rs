@@ -237,6 +237,9 @@ pub fn output_unit(name: &str, v: &Vehicle<f64>) -> String {
         // a fed-back control's command (closed loop)
         return "rad".into();
     }
+    if let Some(l) = v.loads.iter().find(|l| l.name == name) {
+        return l.unit.clone();
+    }
     crate::model::signal_unit(name, v.units.speed(), v.units.length()).unwrap_or_else(|| "-".into())
 }
 

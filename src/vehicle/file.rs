@@ -110,6 +110,8 @@ struct FileVehicle {
     six_dof: Option<FileSixDof>,
     lateral: Option<FileLateral>,
     gust: Option<FileGust>,
+    #[serde(default)]
+    loads: Vec<super::loads::FileLoad>,
 }
 
 /// `[six_dof]`: the switch and settings of the six-DOF models.
@@ -346,10 +348,15 @@ const FEEDBACK: Section = Section {
     keys: fields_of::<FileFeedback>,
     children: &[],
 };
+const LOADS: Section = Section {
+    keys: fields_of::<super::loads::FileLoad>,
+    children: &[],
+};
 pub(crate) const VEHICLE: Section = Section {
     keys: fields_of::<FileVehicle>,
     children: &[
         ("feedback", &FEEDBACK),
+        ("loads", &LOADS),
         ("reference", &REFERENCE),
         ("mass", &MASS),
         ("flight", &FLIGHT),

@@ -12,6 +12,7 @@ pub mod file;
 mod file_geometry;
 pub mod geometry;
 pub mod input;
+pub mod loads;
 pub mod names;
 mod param_path;
 mod parse;
@@ -448,6 +449,23 @@ pub struct Vehicle<T> {
     /// Accelerometer outputs the models carry (asked for by output name,
     /// [`crate::model::accelerometer::with_requested`]; none from a file).
     pub accelerometers: Vec<Accelerometer>,
+    /// Station loads by the mode-displacement method (`[[loads]]`): outputs
+    /// of the elastic and SEA models ([`crate::model::loads`]).
+    pub loads: Vec<StationLoad>,
+}
+
+/// One `[[loads]]` station: a load (bending moment, torque, shear) by the
+/// mode-displacement method, `L = sum_i per_mode[i] eta_i`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StationLoad {
+    /// The output name.
+    pub name: String,
+    pub description: Option<String>,
+    /// Unit label of the load (free text, e.g. `ft lbf`).
+    pub unit: String,
+    /// Load per unit modal displacement, one per mode (from the structural
+    /// model: the station's internal load in mode `i` at `eta_i = 1`).
+    pub per_mode: Vec<f64>,
 }
 
 /// The name of the vertical gust input of every model: a gust velocity in
@@ -585,6 +603,7 @@ impl<T: Clone> Vehicle<T> {
             six_dof,
             gust,
             accelerometers: self.accelerometers.clone(),
+            loads: self.loads.clone(),
         }
     }
 

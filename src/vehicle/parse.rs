@@ -87,6 +87,7 @@ const ARRAY_TABLES: &[&str] = &[
     "controls",
     "modes",
     "feedback",
+    "loads",
     "sections",
     "flaps",
     "paper",

@@ -220,6 +220,18 @@ pub fn to_toml(v: &Vehicle<f64>, header: &str) -> String {
             );
         }
     }
+    for l in &v.loads {
+        let _ = writeln!(
+            s,
+            "[[loads]]\nname = {}\n{}unit = {}\nper_mode = {}\n",
+            q(&l.name),
+            l.description
+                .as_ref()
+                .map_or(String::new(), |d| format!("description = {}\n", q(d))),
+            q(&l.unit),
+            list(&l.per_mode)
+        );
+    }
     for f in &v.feedback {
         let names: Vec<String> = f.control_names.iter().map(|c| q(c)).collect();
         let _ = writeln!(

@@ -27,6 +27,7 @@ mod gradients;
 mod gradients_random;
 mod gust_input;
 mod gust_peak;
+mod loads;
 mod optimize_design;
 mod optimize_hs;
 mod optimize_lsq;

@@ -775,6 +775,22 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         .map(|(l, f)| f.build(file, l, &names))
         .collect::<Result<Vec<_>, _>>()?;
     let gust = build_gust(raw.gust, six.is_some(), n_modes, &mut given, &err)?;
+    let loads = raw
+        .loads
+        .into_iter()
+        .enumerate()
+        .map(|(k, l)| l.build(file, k, n_modes, &names))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some((k, l)) = loads
+        .iter()
+        .enumerate()
+        .find(|(k, l)| loads[..*k].iter().any(|m| m.name == l.name))
+    {
+        return Err(err(
+            &format!("loads[{k}].name"),
+            format!("`{}` is the name of an earlier load", l.name),
+        ));
+    }
     let v = Vehicle {
         name: raw.name.unwrap_or_else(|| "aircraft".into()),
         units: raw.units,
@@ -803,6 +819,7 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         gust,
         // a loop that feeds back an accelerometer declares it
         accelerometers: Vec::new(),
+        loads,
     };
     let mut v = v;
     for f in &v.feedback {
