@@ -225,6 +225,45 @@ fn turbulence_gradients_match_finite_differences() {
     }
 }
 
+/// The first stable random aircraft with `n` modes (deterministic seeds),
+/// with profile drag `CD_0 = 0.03` to damp its phugoid.
+fn stable_random(n: usize) -> Vehicle<f64> {
+    (1..50)
+        .filter_map(|seed| {
+            let text = flexdyn::testing::random_aircraft_toml(n, seed)
+                .replace("CD_0 = 0.0", "CD_0 = 0.03");
+            flexdyn::parse("random.toml", &text, None).ok()
+        })
+        .find(|v| value(v, "rms(q)").is_ok())
+        .expect("a stable random aircraft")
+}
+
+/// At 10 and 25 modes (random aircraft, [`stable_random`]): exact
+/// gradients of `rms` and `n0` by the reverse pass and of `gust_peak` by
+/// the forward dual exponential against central differences in a rigid,
+/// a modal and the speed parameter, with the steps and bounds of the
+/// tests above (rms 1e-3 / 1e-5, n0 3e-3 / 5e-5, gust_peak 1e-4 / 1e-5).
+#[test]
+fn gust_gradients_match_finite_differences_at_10_and_25_modes() {
+    for n in [10, 25] {
+        let v = stable_random(n);
+        let vars = ["rigid.CM_alpha", "modes[3].frequency_hz", "flight.speed"];
+        let design = Design::with_variables(v, &vars).unwrap();
+        for (outs, step, bound, reverse) in [
+            ("rms(q,spectrum=dryden,sigma=2,L=500)", 1e-3, 1e-5, true),
+            ("n0(q,spectrum=dryden,L=500)", 3e-3, 5e-5, true),
+            ("gust_peak(q,H=100,U=5)", 1e-4, 1e-5, false),
+        ] {
+            let req = Request::new(ModelKind::Elastic, Output::parse_list(outs).unwrap());
+            let req = match reverse {
+                true => req.reverse_jacobian(),
+                false => req.jacobian(),
+            };
+            crate::common::assert_gradients_match_central_differences(&design, &req, step, bound);
+        }
+    }
+}
+
 /// Bad inputs are typed errors, never numbers: an unstable flight
 /// condition (Geri above its body-freedom flutter), the zero-crossing rate
 /// of an output with direct gust feedthrough (an accelerometer), a
