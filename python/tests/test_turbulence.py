@@ -15,7 +15,7 @@ SIGMA, L = 3.0, 500.0
 
 def matrices(ac, set=None):
     """A, the gust column b, the q row c and d of the elastic model."""
-    n = sum(1 for o in ac.outputs("elastic") if o.startswith("eta_"))
+    n = sum(1 for p in ac.params() if p.endswith(".frequency_hz"))
     states = ["u", "alpha", "theta", "q"]
     states += [f"eta_{i}" for i in range(1, n + 1)] + [f"etadot_{i}" for i in range(1, n + 1)]
     names = [f"A[{r},{c}]" for r in states for c in states]

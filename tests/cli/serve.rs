@@ -991,3 +991,43 @@ proptest! {
         }
     }
 }
+
+/// The gust outputs through the server: `rms(..)`, `n0(..)` and
+/// `gust_peak(..)` values and Jacobian rows equal the library's
+/// `evaluate` on the same design (bit for bit: the same code path behind a
+/// JSON line), for a single design and in a batch.
+#[test]
+fn gust_outputs_through_the_server() {
+    let mut s = Server::new();
+    let sid = loaded(&mut s, "maewing2.toml");
+    let outs = [
+        "rms(nz_cg,spectrum=dryden,sigma=3)",
+        "n0(q,spectrum=dryden)",
+        "gust_peak(q,H=100,U=5)",
+    ];
+    let wrt = ["modes[0].frequency_hz", "mass.iyy"];
+    let r = ask(
+        &mut s,
+        json!({"id": 1, "op": "evaluate", "session": sid, "outputs": outs, "wrt": wrt}),
+    );
+    assert_eq!(r["ok"], true, "{r}");
+    let v = flexdyn::load(path("maewing2.toml")).unwrap();
+    let d = Design::with_variables(v, &wrt).unwrap();
+    let list: Vec<Output> = outs.iter().map(|o| o.parse().unwrap()).collect();
+    let e = evaluate(&d, &Request::new(ModelKind::Elastic, list).jacobian()).unwrap();
+    let vals = nums(&r["values"]);
+    for k in 0..outs.len() {
+        assert_eq!(vals[k], e.value(k).unwrap(), "{}", outs[k]);
+        assert_eq!(nums(&r["jacobian"][k]), e.result(k).unwrap().gradient);
+    }
+    let b = ask(
+        &mut s,
+        json!({"id": 2, "op": "evaluate_batch", "session": sid, "outputs": outs,
+               "designs": [{"mass.iyy": 0.9}, {"mass.iyy": 0.8}]}),
+    );
+    assert_eq!(b["ok"], true, "{b}");
+    for res in b["results"].as_array().unwrap() {
+        assert_eq!(res["ok"], true, "{res}");
+        assert!(nums(&res["values"]).iter().all(|x| x.is_finite() && *x > 0.0));
+    }
+}
