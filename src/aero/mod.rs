@@ -184,6 +184,20 @@ pub struct AeroDerivatives<T> {
     pub lattice: geometry::Lattice<T>,
 }
 
+/// `veh` without its elastic modes when one of them has no shape (a file
+/// whose modal tables come from elsewhere, `derivatives = "tables"`): the
+/// aero layer then derives the rigid and flap derivatives and the induced
+/// drag over `[alpha, flaps]` only. `None` when every mode has a shape.
+pub fn without_shapeless_modes<T: Clone>(veh: &Vehicle<T>) -> Option<Vehicle<T>> {
+    if veh.modes.iter().all(|m| m.shape.is_some()) {
+        return None;
+    }
+    let mut v = veh.clone();
+    v.modes.clear();
+    v.loads.clear();
+    Some(v)
+}
+
 /// Derive all derivatives of a vehicle's geometry.
 pub fn derivatives<T: Scalar>(
     veh: &Vehicle<T>,
@@ -220,7 +234,10 @@ pub fn derivatives_with<T: Scalar>(
             .ok_or_else(|| {
                 AeroError::field(
                     format!("geometry.flaps[{k}].control"),
-                    format!("no control named `{}`", f.control),
+                    format!(
+                        "no control named `{}`",
+                        crate::fmt::printable(&f.control, 40)
+                    ),
                 )
             })?;
         if !flap_controls.contains(&j) {

@@ -39,6 +39,17 @@ pub fn run(
         )));
     };
     g.derivatives = DerivativeSource::Geometry;
+    // modes without shapes (their tables come from elsewhere): the rigid
+    // and flap derivatives only
+    let bare = crate::aero::without_shapeless_modes(&v);
+    let modes_skipped = bare.is_some() && !v.modes.is_empty();
+    if modes_skipped && write.is_some() {
+        return Err(Error::usage(format!(
+            "--write: the modes of {} have no shapes, so the aero layer derives no modal              tables and the written file would lose them",
+            file.display()
+        )));
+    }
+    let v = bare.unwrap_or(v);
     let d = derivatives(&v, Options { lateral: true })?;
     let derived_v = apply(&v, &d);
     let compared = compare(&derived_v, &tab.vehicle, &tab.given);
@@ -66,10 +77,26 @@ pub fn run(
             }
         }
     }
+    let note = modes_skipped.then(|| {
+        format!(
+            "note: the {} modes have no shapes: the lattice gives the rigid and flap derivatives only; the modal tables stay the file's\n",
+            tab.vehicle.n_modes()
+        )
+    });
     if json_out {
-        super::print_json(&to_json(&derived_v, &d, &compared))
+        let mut doc = to_json(&derived_v, &d, &compared);
+        if let (Some(n), Some(o)) = (&note, doc.as_object_mut()) {
+            o.insert(
+                "note".into(),
+                json!(n.trim_start_matches("note: ").trim_end()),
+            );
+        }
+        super::print_json(&doc)
     } else {
         super::emit(&to_text(&derived_v, &d, &compared));
+        if let Some(n) = note {
+            super::emit(&n);
+        }
         Ok(())
     }
 }
@@ -249,12 +276,18 @@ fn to_text(v: &Vehicle<f64>, d: &AeroDerivatives<f64>, cmp: &[Compared]) -> Stri
             })
             .collect(),
     };
-    s.push_str(&format!("Modes\n{}\n\n", t.to_text()));
-    for (title, get) in [
-        ("CQ_eta (row i: mode i, column j: due to eta_j)", 0),
-        ("CQ_etadot", 1),
-        ("CQ_delta (columns: controls)", 2),
-    ] {
+    if !d.modes.is_empty() {
+        s.push_str(&format!("Modes\n{}\n\n", t.to_text()));
+    }
+    let mode_tables: &[(&str, usize)] = match d.modes.is_empty() {
+        true => &[],
+        false => &[
+            ("CQ_eta (row i: mode i, column j: due to eta_j)", 0),
+            ("CQ_etadot", 1),
+            ("CQ_delta (columns: controls)", 2),
+        ],
+    };
+    for &(title, get) in mode_tables {
         let rows = d
             .modes
             .iter()

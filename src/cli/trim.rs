@@ -27,10 +27,10 @@ pub fn run(file: &Path, speeds: &str, points: usize, model: &str, json: bool) ->
         } else {
             ", static modal equilibrium"
         },
-        if v.derives_from_geometry() {
-            " + induced (aero layer quadratic form)"
-        } else {
-            " only"
+        match (&v.geometry, crate::aero::without_shapeless_modes(&v).is_some()) {
+            (None, _) => " only",
+            (Some(_), false) => " + induced (aero layer quadratic form)",
+            (Some(_), true) => " + induced (aero layer quadratic form over alpha and flaps: the modes have no shapes)",
         }
     );
     let tables = study::trim::trim_tables(&v, unit, &schedule);

@@ -51,6 +51,12 @@ pub struct DragComparisonDoc {
     pub cd_rigid_schedule: f64,
     pub drag_saved: f64,
     pub retrim_status: String,
+    /// The uniform-flap baseline's drag and common deflection (rad), where
+    /// one common deflection trims.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cd_uniform: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uniform_deflection: Option<f64>,
 }
 
 /// Span loading `c_l c / cbar` at one speed (geometry only).
@@ -145,9 +151,33 @@ impl TrimSpec {
                 md.push_str(&t.to_markdown());
                 md.push_str("\n\n");
             }
+            let mut uniform_rows = Vec::new();
             for (p, c) in s.points.iter().zip(&s.rigid_schedule) {
+                let u = match (kind, p.status.is_optimal()) {
+                    (ModelKind::Rigid, _) | (_, false) => None,
+                    _ => trim::uniform_trim(v, kind, drag, p.speed)?,
+                };
+                if let Some(u) = &u {
+                    uniform_rows.push(vec![
+                        crate::fmt::sig(display_speed(v, unit, p.speed).0, 4),
+                        format!("{:.6}", p.cd),
+                        format!("{:.6}", u.cd),
+                        format!(
+                            "{:.3}{}",
+                            u.delta.to_degrees(),
+                            if u.within_limits {
+                                ""
+                            } else {
+                                " (beyond a limit)"
+                            }
+                        ),
+                        format!("{:.2}", 100.0 * (u.cd - p.cd) / u.cd),
+                    ]);
+                }
                 if let Some(c) = c {
                     comparison.push(DragComparisonDoc {
+                        cd_uniform: u.map(|u| u.cd),
+                        uniform_deflection: u.map(|u| u.delta),
                         speed: display_speed(v, unit, p.speed).0,
                         model: kind.name().into(),
                         cd_optimum: p.cd,
@@ -157,6 +187,26 @@ impl TrimSpec {
                         retrim_status: c.retrimmed.status.as_str().into(),
                     });
                 }
+            }
+            if !uniform_rows.is_empty() {
+                md.push_str(&format!(
+                    "Uniform-flap baseline ({} model): every flap at one common deflection, alpha \
+                     and that deflection trimming lift and moment, under the same drag model:\n\n{}\n\n",
+                    kind.name(),
+                    crate::study::Table {
+                        header: [
+                            "V",
+                            "CD optimum",
+                            "CD uniform flaps",
+                            "uniform deflection (deg)",
+                            "saved (%)",
+                        ]
+                        .map(String::from)
+                        .to_vec(),
+                        rows: uniform_rows,
+                    }
+                    .to_markdown()
+                ));
             }
             if loading.is_none() && kind != ModelKind::Rigid {
                 if let Some((_, d)) = &aero {

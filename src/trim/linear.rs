@@ -12,12 +12,16 @@
 //!   `K = diag(M_i omega_i^2 / (qbar S cbar)) - CQ_eta`, so eta is eliminated
 //!   exactly: `eta = E z + e0`.
 //!
-//! Drag: profile drag from the tables `CD_0 + CD_alpha alpha + sum_j CD_j
-//! delta_j` plus, when the models use geometry-derived derivatives, the aero
-//! layer's induced drag `x^T H x` over `x = [alpha, flaps, eta]`. With
-//! geometry the flap controls' `CD` are the aero layer's linearization of
-//! that same induced drag (`2 H[delta, alpha] alpha_0`), so they are not
-//! added again; other controls keep their tabulated `CD`.
+//! Drag: without a geometry, the tables' linear drag
+//! `CD_0 + CD_alpha alpha + sum_j CD_j delta_j` (an LP). With a geometry
+//! (whether the models use its derivatives or the tables), the profile drag
+//! `CD_0` plus the aero layer's induced drag `x^T H x` over
+//! `x = [alpha, flaps, eta]` (the modes' lift as an equivalent incidence
+//! when they have no shapes, [`DragModel::of`]): the tables' `CD_alpha` and the
+//! flap controls' `CD` are slopes of that same induced drag at one
+//! condition (`2 H[delta, alpha] alpha_0` for a flap), so they are not added
+//! again (added, their linear terms would make the drag fall without bound
+//! along a deflection); controls without a flap keep their tabulated `CD`.
 
 use super::TrimError;
 use crate::aero::AeroDerivatives;
@@ -38,16 +42,40 @@ pub struct DragModel {
 }
 
 impl DragModel {
-    /// The induced-drag model of a geometry-derived vehicle (`None` when
-    /// the models use tables: drag from the tables only).
+    /// The induced-drag model of a vehicle with a geometry, whether its
+    /// models use the geometry's derivatives or tables (`None` without a
+    /// geometry: drag from the tables only).
     pub fn of(veh: &Vehicle<f64>) -> Result<Option<(DragModel, AeroDerivatives<f64>)>, TrimError> {
-        if !veh.derives_from_geometry() {
+        if veh.geometry.is_none() {
             return Ok(None);
         }
-        let d = crate::aero::derivatives(veh, crate::aero::Options::default())?;
+        // a tables file with a geometry: the induced drag of its planform
+        // and flaps (over [alpha, flaps] when the modes have no shapes)
+        let bare = crate::aero::without_shapeless_modes(veh);
+        let src = bare.as_ref().unwrap_or(veh);
+        let d = crate::aero::derivatives(src, crate::aero::Options::default())?;
+        let flap_controls: Vec<usize> = d.controls.iter().map(|c| c.control).collect();
+        let h = match &bare {
+            None => d.induced_drag.h.clone(),
+            // modes without shapes: their lift (the tables' CL_eta) is
+            // given the angle-of-attack loading's span distribution, an
+            // equivalent incidence r_i eta_i with r_i = CL_eta_i /
+            // CL_alpha (the lattice's), so that it costs induced drag
+            Some(_) => {
+                let (nf, nm) = (flap_controls.len(), veh.n_modes());
+                let mut t = DMatrix::<f64>::zeros(1 + nf, 1 + nf + nm);
+                for k in 0..=nf {
+                    t[(k, k)] = 1.0;
+                }
+                for (i, m) in veh.modes.iter().enumerate() {
+                    t[(0, 1 + nf + i)] = m.cl_eta / d.rigid.cl_alpha;
+                }
+                t.transpose() * &d.induced_drag.h * &t
+            }
+        };
         let dm = DragModel {
-            h: d.induced_drag.h.clone(),
-            flap_controls: d.controls.iter().map(|c| c.control).collect(),
+            h,
+            flap_controls,
             n_modes: veh.n_modes(),
         };
         Ok(Some((dm, d)))
@@ -201,7 +229,10 @@ pub fn trim_data(
     }
     // drag: profile (tables) + induced (geometry)
     let mut q = vec![0.0; n];
-    q[0] = r.cd_alpha;
+    // the tables' CD_alpha is the slope of the induced drag at the tables'
+    // condition: with the induced-drag form it is not added again (the
+    // profile drag is CD_0)
+    q[0] = if drag.is_some() { 0.0 } else { r.cd_alpha };
     let flap = |j: usize| drag.is_some_and(|d| d.flap_controls.contains(&j));
     for (j, c) in veh.controls.iter().enumerate() {
         if !flap(j) {
@@ -213,7 +244,9 @@ pub fn trim_data(
     if let Some(d) = drag {
         // x = Pz z + Pe (E z + e0) = T z + t0
         let (pz, pe) = d.selectors(n);
-        let (t, t0) = if nm > 0 {
+        // the modes enter the form only when it has them (a tables file
+        // whose modes have no shapes: the form is over [alpha, flaps])
+        let (t, t0) = if nm > 0 && d.n_modes == nm {
             (&pz + &pe * &e_mat, &pe * &e_const)
         } else {
             (pz, DVector::zeros(d.h.nrows()))

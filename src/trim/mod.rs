@@ -215,6 +215,56 @@ fn empty_point(veh: &Vehicle<f64>, status: TrimStatus) -> TrimPoint {
     }
 }
 
+/// The uniform-flap baseline at one speed: every control at one common
+/// deflection `delta` and `alpha` solving lift = weight and `CM = 0` (two
+/// linear equations, the static modal equilibrium eliminated as in the
+/// optimum), with its drag under the same drag model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UniformTrim {
+    /// rad.
+    pub alpha: f64,
+    /// The common deflection, rad.
+    pub delta: f64,
+    pub cd: f64,
+    /// `delta` within every control's limits.
+    pub within_limits: bool,
+}
+
+/// [`UniformTrim`] of `veh` at `speed`; `None` when the two equations are
+/// singular (no common deflection trims the moment) or there are no
+/// controls.
+pub fn uniform_trim(
+    veh: &Vehicle<f64>,
+    kind: ModelKind,
+    drag: Option<&DragModel>,
+    speed: f64,
+) -> Result<Option<UniformTrim>, TrimError> {
+    let d = trim_data(&veh.at_speed(speed), kind, drag)?;
+    let n = d.n();
+    if n < 2 {
+        return Ok(None);
+    }
+    let (a11, a21) = (d.cl_row[0], d.cm_row[0]);
+    let (a12, a22): (f64, f64) = (d.cl_row[1..].iter().sum(), d.cm_row[1..].iter().sum());
+    let (b1, b2) = (d.cl_target - d.cl_const, -d.cm_const);
+    let det = a11 * a22 - a12 * a21;
+    let scale = a11.abs() * a22.abs() + a12.abs() * a21.abs();
+    if det.is_nan() || det.abs() <= 1e-12 * scale {
+        return Ok(None);
+    }
+    let alpha = (b1 * a22 - a12 * b2) / det;
+    let delta = (a11 * b2 - a21 * b1) / det;
+    let mut z = vec![delta; n];
+    z[0] = alpha;
+    let within_limits = (1..n).all(|j| delta >= d.lower[j] - 1e-12 && delta <= d.upper[j] + 1e-12);
+    Ok(Some(UniformTrim {
+        alpha,
+        delta,
+        cd: d.cd(&z),
+        within_limits,
+    }))
+}
+
 /// Minimum-drag trim of `veh` at `speed` (file units) for a model kind.
 /// Setup errors other than divergence are `Err`; divergence and solver
 /// outcomes are statuses.

@@ -74,7 +74,10 @@ impl TrimNlp<'_> {
         let r = &v.rigid;
         let mut cl = T::cst(r.cl_0) + alpha.clone() * r.cl_alpha;
         let mut cm = T::cst(r.cm_0) + alpha.clone() * r.cm_alpha;
-        let mut cd = T::cst(r.cd_0) + alpha.clone() * r.cd_alpha;
+        // with the induced-drag form the tables' CD_alpha is not added
+        // (trim::linear)
+        let cd_alpha = if self.drag.is_some() { 0.0 } else { r.cd_alpha };
+        let mut cd = T::cst(r.cd_0) + alpha.clone() * cd_alpha;
         let flap = |j: usize| self.drag.is_some_and(|d| d.flap_controls.contains(&j));
         for (j, (c, d)) in v.controls.iter().zip(delta).enumerate() {
             cl += d.clone() * c.cl;

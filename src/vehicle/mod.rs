@@ -618,8 +618,12 @@ impl<T: Clone> Vehicle<T> {
                 ..DerivedMask::default()
             };
         };
+        let tables = g.derivatives == DerivativeSource::Tables;
         DerivedMask {
             no_gust: self.gust.is_none(),
+            tables_geometry: tables,
+            x_ref_unused: tables
+                && (self.mass.x_cg.is_some() || self.modes.iter().all(|m| m.shape.is_none())),
             geometry: g.derivatives == DerivativeSource::Geometry,
             has_sections: !g.sections.is_empty(),
             flap_control: self

@@ -194,6 +194,12 @@ pub struct DerivedMask {
     /// The vehicle has no `[gust]` table: the modes' gust rows
     /// ([`super::names::Presence::Gust`]) are not parameters.
     pub(super) no_gust: bool,
+    /// `derivatives = "tables"` with a geometry: the planform and flap
+    /// layout reach no model (only the trim's induced drag and `flexdyn
+    /// aero`), so they are not parameters; nor is `x_ref` unless it is the
+    /// centre of gravity of mode-shape accelerometer terms.
+    pub(super) tables_geometry: bool,
+    pub(super) x_ref_unused: bool,
 }
 
 impl DerivedMask {
@@ -208,6 +214,12 @@ impl DerivedMask {
             && super::names::coefficient(path)
                 .is_some_and(|c| c.presence == super::names::Presence::Gust)
         {
+            return true;
+        }
+        if self.tables_geometry && matches!(path, Section(..) | Flap(..) | Field("geometry.mach")) {
+            return true;
+        }
+        if self.x_ref_unused && path == Field("geometry.x_ref") {
             return true;
         }
         if !self.geometry {

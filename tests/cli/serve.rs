@@ -1028,6 +1028,8 @@ fn gust_outputs_through_the_server() {
     assert_eq!(b["ok"], true, "{b}");
     for res in b["results"].as_array().unwrap() {
         assert_eq!(res["ok"], true, "{res}");
-        assert!(nums(&res["values"]).iter().all(|x| x.is_finite() && *x > 0.0));
+        assert!(nums(&res["values"])
+            .iter()
+            .all(|x| x.is_finite() && *x > 0.0));
     }
 }

@@ -458,6 +458,17 @@ fn deflection_limits_are_validated() {
         env!("CARGO_MANIFEST_DIR")
     ))
     .unwrap();
+    // the shipped file gives the cards' +-30 deg; without them, the defaults
+    let shipped = flexdyn::parse("m2", &base, Some(vehicle::FileFormat::Toml)).unwrap();
+    assert!(shipped
+        .controls
+        .iter()
+        .all(|c| c.min_deg == -30.0 && c.max_deg == 30.0));
+    let base: String = base
+        .lines()
+        .filter(|l| !l.starts_with("min_deg") && !l.starts_with("max_deg"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     let v = flexdyn::parse("m2", &base, Some(vehicle::FileFormat::Toml)).unwrap();
     assert!(v
         .controls

@@ -661,7 +661,9 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
             return Err(err(
                 &format!("geometry.flaps[{k}].control"),
                 format!(
-                    "no control named `{name}` in [[controls]] (with derivatives = \"tables\" every flap needs one)"
+                    "no control named `{}` in [[controls]] (with derivatives = \"tables\" every \
+                     flap needs one)",
+                    crate::fmt::printable(name, 40)
                 ),
             ));
         }
