@@ -134,6 +134,38 @@ pub const MAX_PANELS: usize = 4000;
 /// Check a geometry's values (as the f64 parts of `T`): the offending
 /// dotted path and what was expected. Used on load and by the aero layer,
 /// so a perturbed or optimized layout is checked too.
+/// Flaps of a file may not overlap along the span (two trailing-edge flaps
+/// cannot share a stretch of the trailing edge), except the same surface
+/// listed twice (equal edges and chord: its symmetric and antisymmetric
+/// controls in a six-DOF file). Checked on load only: a design study's
+/// iterates are kept apart by its own layout rules.
+pub fn check_overlaps<T: crate::Scalar>(g: &Geometry<T>) -> Result<(), (String, String)> {
+    for (k, f) in g.flaps.iter().enumerate() {
+        for (j, e) in g.flaps.iter().enumerate().take(k) {
+            let (a0, a1) = (f.y_in.re(), f.y_out.re());
+            let (b0, b1) = (e.y_in.re(), e.y_out.re());
+            let chord = |c: &FlapChord<T>| match c {
+                FlapChord::Fraction(x) => (0, x.re()),
+                FlapChord::Length(x) => (1, x.re()),
+            };
+            let same_surface = a0 == b0 && a1 == b1 && chord(&f.chord) == chord(&e.chord);
+            let overlap = a0.max(b0) < a1.min(b1);
+            if overlap && !same_surface {
+                return Err((
+                    format!("geometry.flaps[{k}].y_in"),
+                    format!(
+                        "flap {k} (`{}`, y {a0} to {a1}) overlaps flap {j} (`{}`, y {b0} to {b1}): \
+                         flaps may share an edge, not a stretch of the span",
+                        crate::fmt::printable(&f.control, 40),
+                        crate::fmt::printable(&e.control, 40)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 pub fn check<T: crate::Scalar>(
     g: &Geometry<T>,
     shapes: &[Option<&ModeShape<T>>],

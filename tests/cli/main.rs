@@ -12,6 +12,7 @@ mod fuzz_inputs;
 mod gla_study;
 mod gust_command;
 mod layers;
+mod maewing2_geometry;
 mod optimize_study;
 mod readme;
 mod robust_cli;

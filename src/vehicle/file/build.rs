@@ -852,6 +852,8 @@ pub(super) fn build(file: &str, mut raw: FileVehicle) -> Result<Tabulated, Input
         let shapes: Vec<_> = v.modes.iter().map(|m| m.shape.as_ref()).collect();
         crate::vehicle::geometry::check(g, &shapes)
             .map_err(|(path, message)| err(&path, message))?;
+        crate::vehicle::geometry::check_overlaps(g)
+            .map_err(|(path, message)| err(&path, message))?;
     }
     Ok(Tabulated { vehicle: v, given })
 }
