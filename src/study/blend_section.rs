@@ -5,7 +5,9 @@
 
 use crate::model::ModelKind;
 use crate::report::plot::{line_chart, Axes, Series};
-use crate::trim::blend::{optimal_blend, with_blended_input, Blend, BlendData};
+use crate::trim::blend::{
+    isolated_at_fixed_target, optimal_blend, with_blended_input, Blend, BlendData,
+};
 use crate::vehicle::file::Section;
 use crate::vehicle::Vehicle;
 use crate::Error;
@@ -32,6 +34,14 @@ pub struct BlendSpec {
     /// Or: the bound as a fraction of the isolated-mode residue of the
     /// single flap with the largest target residue.
     pub bound_fraction: Option<f64>,
+    /// `maximize_target` (default: the target residue with the isolated
+    /// one bounded), or `minimize_isolated` / `maximize_isolated`: the
+    /// isolated mode's residue at a fixed target residue.
+    pub objective: Option<String>,
+    /// The fixed target residue of the `*_isolated` objectives (per rad).
+    pub target_residue: Option<f64>,
+    /// Or: as a fraction of the largest single-flap target residue.
+    pub target_fraction: Option<f64>,
     /// File units; default the file's speed.
     pub speed: Option<f64>,
     #[serde(default = "minus_one")]
@@ -117,9 +127,39 @@ impl BlendSpec {
                 isolated_residue: d.b[j].norm(),
             })
             .collect();
-        let beta = match (self.bound, self.bound_fraction) {
-            (Some(b), None) => b,
-            (None, Some(f)) => {
+        let objective = self.objective.as_deref().unwrap_or("maximize_target");
+        let strongest = single.iter().map(|s| s.target_residue).fold(0.0, f64::max);
+        let fixed = match objective {
+            "maximize_target" => None,
+            "minimize_isolated" | "maximize_isolated" => {
+                if self.bound.is_some() || self.bound_fraction.is_some() {
+                    return Err(crate::study::invalid(format!(
+                        "objective = \"{objective}\" fixes the target residue: give \
+                         `target_residue` or `target_fraction`, not `bound`"
+                    )));
+                }
+                Some(match (self.target_residue, self.target_fraction) {
+                    (Some(g), None) => g,
+                    (None, Some(f)) => f * strongest,
+                    _ => {
+                        return Err(crate::study::invalid(
+                            "give exactly one of `target_residue` and `target_fraction`",
+                        ))
+                    }
+                })
+            }
+            other => {
+                return Err(crate::study::invalid(format!(
+                    "objective: expected maximize_target, minimize_isolated or \
+                     maximize_isolated, found `{}`",
+                    crate::fmt::printable(other, 40)
+                )))
+            }
+        };
+        let beta = match (self.bound, self.bound_fraction, fixed) {
+            (_, _, Some(g)) => g,
+            (Some(b), None, None) => b,
+            (None, Some(f), None) => {
                 let best = single
                     .iter()
                     .max_by(|x, y| x.target_residue.total_cmp(&y.target_residue))
@@ -133,7 +173,10 @@ impl BlendSpec {
                 ))
             }
         };
-        let blend = optimal_blend(&d, beta)?;
+        let blend = match fixed {
+            None => optimal_blend(&d, beta)?,
+            Some(g) => isolated_at_fixed_target(&d, g, objective == "maximize_isolated")?,
+        };
         // step responses: blended command and each flap alone, same amplitude
         let mb = with_blended_input(&m, &d.inputs, &blend.weights, "blend")?;
         let amp = self.deflection_deg.to_radians();
@@ -152,16 +195,34 @@ impl BlendSpec {
             t = r.t.clone();
             responses.push((name, y.iter().map(|x| x.to_degrees()).collect()));
         }
+        let goal = match fixed {
+            None => format!(
+                "maximize the {} residue of `{}` (paper Eq. 46) with the {} residue at most {}",
+                self.target,
+                self.output,
+                self.isolate,
+                crate::fmt::sig(beta, 4)
+            ),
+            Some(g) => format!(
+                "{} the {} residue of `{}` (paper Eq. 46) at a fixed {} residue of {} ({} of the \
+                 strongest single flap's)",
+                if objective == "maximize_isolated" {
+                    "maximize"
+                } else {
+                    "minimize"
+                },
+                self.isolate,
+                self.output,
+                self.target,
+                crate::fmt::sig(g, 4),
+                crate::fmt::sig(g / strongest.max(f64::MIN_POSITIVE), 3)
+            ),
+        };
         let mut md = format!(
             "## Flap blending for modal isolation\n\nBlend `w` over {} for a pitch command: \
-             maximize the {} residue of `{}` (paper Eq. 46) with the {} residue at most {} and \
-             `||w||_2 <= 1`, {} model at {:.1} {} (second-order cone programs over the residue \
-             phase, clarabel).\n\n",
+             {goal} and `||w||_2 <= 1`, {} model at {:.1} {} (second-order cone programs over \
+             the residue phase, clarabel).\n\n",
             d.inputs.join(", "),
-            self.target,
-            self.output,
-            self.isolate,
-            crate::fmt::sig(beta, 4),
             kind.name(),
             vs.flight.speed,
             vs.units.speed()

@@ -232,6 +232,177 @@ pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, BlendError> {
     })
 }
 
+/// One phase pair's program for [`isolated_at_fixed_target`]: the target
+/// residue fixed at `gamma e^{i phi}` (two linear equations), `||w|| <= 1`,
+/// and either the least `|b^T w|` (epigraph `t`, an SOCP) or the largest
+/// `Re(e^{-i psi} b^T w)` (a linear objective). Its value (`|b^T w|` or the
+/// projection) and `w`.
+fn fixed_target_socp(
+    d: &BlendData,
+    gamma: f64,
+    phi: f64,
+    maximize: Option<f64>,
+) -> Option<(f64, Vec<f64>)> {
+    let m = d.a.len();
+    let n = if maximize.is_some() { m } else { m + 1 };
+    let mut c = Conic::new(n);
+    let row = |f: &dyn Fn(&Complex<f64>) -> f64| {
+        let mut r: Vec<f64> = d.a.iter().map(f).collect();
+        r.resize(n, 0.0);
+        r
+    };
+    c.eq.push((row(&|a| a.re), gamma * phi.cos()));
+    c.eq.push((row(&|a| a.im), gamma * phi.sin()));
+    let unit = -DMatrix::identity(m, n);
+    c.soc.push(Soc {
+        g_t: vec![0.0; n],
+        h_t: 1.0,
+        g_u: unit,
+        h_u: vec![0.0; m],
+    });
+    match maximize {
+        Some(psi) => {
+            let (cs, sn) = (psi.cos(), psi.sin());
+            c.q = d.b.iter().map(|b| -(cs * b.re + sn * b.im)).collect();
+        }
+        None => {
+            let mut gb = DMatrix::zeros(2, n);
+            for j in 0..m {
+                gb[(0, j)] = -d.b[j].re;
+                gb[(1, j)] = -d.b[j].im;
+            }
+            let mut g_t = vec![0.0; n];
+            g_t[m] = -1.0;
+            c.soc.push(Soc {
+                g_t,
+                h_t: 0.0,
+                g_u: gb,
+                h_u: vec![0.0; 2],
+            });
+            c.q[m] = 1.0;
+        }
+    }
+    let s = c.solve();
+    if !matches!(s.status, ConicStatus::Solved | ConicStatus::Inaccurate) {
+        return None;
+    }
+    let w: Vec<f64> = s.x[..m].to_vec();
+    let value = match maximize {
+        Some(_) => -super::linear::dot(&c.q, &s.x),
+        None => dot(&d.b, &w).norm(),
+    };
+    Some((value, w))
+}
+
+/// The isolated mode's residue at a fixed target residue (fixed control
+/// power of the target mode): over blends with `|R_target(w)| = gamma`
+/// and `||w||_2 <= 1`, the least (`maximize = false`) or the largest
+/// `|R_isolated(w)|`. With the target residue's phase `phi` fixed,
+/// `a^T w = gamma e^{i phi}` is linear: the least magnitude is an SOCP per
+/// `phi`, the largest `max_psi Re(e^{-i psi} b^T w)` a linear objective per
+/// `(phi, psi)`. Grids (180 phases; 72 x 72 for the maximum) bracket the
+/// optimum and golden sections refine it (alternating in `phi` and `psi`).
+/// Errors: a `gamma` no blend reaches (every phase infeasible), bad input.
+pub fn isolated_at_fixed_target(
+    d: &BlendData,
+    gamma: f64,
+    maximize: bool,
+) -> Result<Blend, BlendError> {
+    if !(gamma.is_finite() && gamma > 0.0) {
+        return Err(BlendError::Bound { beta: gamma });
+    }
+    if d.a.is_empty() {
+        return Err(BlendError::NoInputs);
+    }
+    let pi = std::f64::consts::PI;
+    // the score to maximize at (phi, psi)
+    let score = |phi: f64, psi: f64| -> Option<(f64, Vec<f64>)> {
+        if maximize {
+            fixed_target_socp(d, gamma, phi, Some(psi))
+        } else {
+            fixed_target_socp(d, gamma, phi, None).map(|(v, w)| (-v, w))
+        }
+    };
+    let (nphi, npsi) = if maximize { (72, 72) } else { (180, 1) };
+    let mut best: Option<(f64, f64, f64, Vec<f64>)> = None;
+    for i in 0..nphi {
+        // w -> -w maps phi to phi + pi: [0, pi) is enough for the least
+        // magnitude; the largest needs the full circle in phi and psi
+        let phi = if maximize { 2.0 * pi } else { pi } * i as f64 / nphi as f64;
+        for k in 0..npsi {
+            let psi = 2.0 * pi * k as f64 / npsi as f64;
+            if let Some((v, w)) = score(phi, psi) {
+                if best.as_ref().is_none_or(|b| v > b.0) {
+                    best = Some((v, phi, psi, w));
+                }
+            }
+        }
+    }
+    let Some((mut bv, mut bphi, mut bpsi, mut bw)) = best else {
+        return Err(BlendError::NoSolution);
+    };
+    let golden = |f: &dyn Fn(f64) -> f64, lo: f64, hi: f64| -> f64 {
+        let gr = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut lo, mut hi) = (lo, hi);
+        let (mut x1, mut x2) = (hi - gr * (hi - lo), lo + gr * (hi - lo));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..40 {
+            if f1 > f2 {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - gr * (hi - lo);
+                f1 = f(x1);
+            } else {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + gr * (hi - lo);
+                f2 = f(x2);
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let hphi = if maximize { 2.0 * pi } else { pi } / nphi as f64;
+    let hpsi = 2.0 * pi / 72.0;
+    for _ in 0..if maximize { 4 } else { 1 } {
+        let psi0 = bpsi;
+        let phi = golden(
+            &|p| score(p, psi0).map_or(f64::NEG_INFINITY, |x| x.0),
+            bphi - hphi,
+            bphi + hphi,
+        );
+        if let Some((v, w)) = score(phi, bpsi) {
+            if v > bv {
+                (bv, bphi, bw) = (v, phi, w);
+            }
+        }
+        if maximize {
+            let phi0 = bphi;
+            let psi = golden(
+                &|q| score(phi0, q).map_or(f64::NEG_INFINITY, |x| x.0),
+                bpsi - hpsi,
+                bpsi + hpsi,
+            );
+            if let Some((v, w)) = score(bphi, psi) {
+                if v > bv {
+                    (bv, bpsi, bw) = (v, psi, w);
+                }
+            }
+        }
+    }
+    let (t, i) = d.magnitudes(&bw);
+    Ok(Blend {
+        inputs: d.inputs.clone(),
+        weights: bw,
+        target_residue: t,
+        isolated_residue: i,
+        bound: gamma,
+        phase: bphi,
+        status: "optimal".into(),
+    })
+}
+
 /// The model with one more input, `name`, whose column is `sum_j w_j b_j`
 /// (for responses of the blended command).
 pub fn with_blended_input(

@@ -201,3 +201,78 @@ fn blended_input_is_the_weighted_sum() {
         assert!((y - s).abs() <= 1e-10 * scale, "sample {k}: {y} vs {s}");
     }
 }
+
+/// The isolated mode's residue at a fixed target residue
+/// (`isolated_at_fixed_target`), mAEWing2's four trailing-edge flaps:
+/// the optimum meets `|R_sp(w)| = gamma` (1e-6 relative) and `||w|| <= 1`,
+/// and 200,000 sampled blends (directions `u` on the unit sphere, scaled to
+/// the fixed target residue, `w = gamma u / |a^T u|`, kept where `||w|| <=
+/// 1`: every feasible blend is such a point) never beat it by more than
+/// 1e-6 relative, for the least and the largest first-aeroelastic residue.
+/// The paper's finding: the largest leans on the outboard flap `delta_5`,
+/// the least beats every single flap scaled to the same short-period
+/// residue.
+#[test]
+fn isolated_residue_at_a_fixed_target_beats_sampling() {
+    use flexdyn::trim::blend::isolated_at_fixed_target;
+    let (_, d) = data(
+        "maewing2_calibrated.toml",
+        &["delta_2", "delta_3", "delta_4", "delta_5"],
+    );
+    let strongest = d.a.iter().map(|a| a.norm()).fold(0.0, f64::max);
+    let gamma = 0.5 * strongest;
+    let lo = isolated_at_fixed_target(&d, gamma, false).unwrap();
+    let hi = isolated_at_fixed_target(&d, gamma, true).unwrap();
+    for b in [&lo, &hi] {
+        let (t, _) = d.magnitudes(&b.weights);
+        assert!((t / gamma - 1.0).abs() < 1e-6, "{t} vs {gamma}");
+        assert!(b.weights.iter().map(|x| x * x).sum::<f64>().sqrt() <= 1.0 + 1e-7);
+    }
+    // deterministic samples (xorshift), Gaussian-ish by summing uniforms
+    let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut uni = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let (mut smin, mut smax) = (f64::INFINITY, 0.0f64);
+    for _ in 0..200_000 {
+        let u: Vec<f64> = (0..4).map(|_| (0..4).map(|_| uni()).sum()).collect();
+        let n = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let au = lin(&d.a, &u).norm();
+        let scale = gamma / au;
+        if scale * n > 1.0 {
+            continue;
+        }
+        let bi = lin(&d.b, &u).norm() * scale;
+        smin = smin.min(bi);
+        smax = smax.max(bi);
+    }
+    assert!(
+        lo.isolated_residue <= smin * (1.0 + 1e-6),
+        "{} vs {smin}",
+        lo.isolated_residue
+    );
+    assert!(
+        hi.isolated_residue >= smax * (1.0 - 1e-6),
+        "{} vs {smax}",
+        hi.isolated_residue
+    );
+    let outboard = hi
+        .weights
+        .iter()
+        .enumerate()
+        .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))
+        .unwrap()
+        .0;
+    assert_eq!(hi.inputs[outboard], "delta_5");
+    for j in 0..4 {
+        let single = gamma * d.b[j].norm() / d.a[j].norm();
+        assert!(lo.isolated_residue < single, "{}: {single}", d.inputs[j]);
+    }
+    println!(
+        "least {:.4} (weights {:?}), largest {:.4} (weights {:?}); sampled {smin:.4} .. {smax:.4}",
+        lo.isolated_residue, lo.weights, hi.isolated_residue, hi.weights
+    );
+}
