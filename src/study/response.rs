@@ -271,6 +271,51 @@ pub struct Skipped {
     pub reason: String,
 }
 
+/// Built models with their output indices, and the models left out.
+pub(crate) type BuiltModels = (Vec<(StateSpace<f64>, Vec<usize>)>, Vec<Skipped>);
+
+/// Each model of `kinds` built from `veh`, with the indices of `outputs`
+/// in it. With `lenient` (an `all` list of several models) a model that
+/// cannot be built or lacks an output is skipped with its reason; no model
+/// left is an error listing the reasons.
+pub(crate) fn models_with_outputs(
+    veh: &Vehicle<f64>,
+    kinds: &[ModelKind],
+    outputs: &[String],
+    lenient: bool,
+) -> Result<BuiltModels, Error> {
+    let mut models = Vec::with_capacity(kinds.len());
+    let mut skipped = Vec::new();
+    for &kind in kinds {
+        let built = assemble(veh, kind).map_err(Error::from).and_then(|m| {
+            let ks = outputs
+                .iter()
+                .map(|o| crate::analysis::residues::output_index(&m, o))
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok((m, ks))
+        });
+        match built {
+            Ok(x) => models.push(x),
+            Err(e) if lenient && kinds.len() > 1 => skipped.push(Skipped {
+                kind,
+                reason: e.to_string(),
+            }),
+            Err(e) => return Err(e),
+        }
+    }
+    if models.is_empty() {
+        let why: Vec<String> = skipped
+            .iter()
+            .map(|s| format!("{}: {}", s.kind.name(), s.reason))
+            .collect();
+        return Err(crate::study::invalid(format!(
+            "no model can give these outputs ({})",
+            why.join("; ")
+        )));
+    }
+    Ok((models, skipped))
+}
+
 /// Simulate every model of `spec`. The sample count is checked before
 /// anything runs (error naming `spec.t_end_from` / `spec.dt_from` and the
 /// limit); the simulation streams (memory independent of the length).
@@ -365,41 +410,12 @@ pub fn response_doc(v: &Vehicle<f64>, spec: &ResponseSpec) -> Result<ResponseDoc
     let veh = crate::model::accelerometer::with_requested(&veh, &spec.outputs)?.unwrap_or(veh);
     let deg = spec.deflection_unit == "deg" && spec.history.is_none();
     let amp = spec.amplitude_rad();
-    let mut models = Vec::new();
-    let mut skipped = Vec::new();
-    for &kind in &spec.models {
-        let built = assemble(&veh, kind).map_err(Error::from).and_then(|m| {
-            let ks = spec
-                .outputs
-                .iter()
-                .map(|o| crate::analysis::residues::output_index(&m, o))
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok((m, ks))
-        });
-        let (m, ks) = match built {
-            Ok(x) => x,
-            Err(e) if spec.lenient && spec.models.len() > 1 => {
-                skipped.push(Skipped {
-                    kind,
-                    reason: e.to_string(),
-                });
-                continue;
-            }
-            Err(e) => return Err(e),
-        };
-        let doc = simulate_model(&m, &ks, spec, n, amp, deg, v)
-            .map_err(|e| e.context(format!("{} model", kind.name())))?;
+    let (built, skipped) = models_with_outputs(&veh, &spec.models, &spec.outputs, spec.lenient)?;
+    let mut models = Vec::with_capacity(built.len());
+    for (m, ks) in &built {
+        let doc = simulate_model(m, ks, spec, n, amp, deg, v)
+            .map_err(|e| e.context(format!("{} model", m.kind.name())))?;
         models.push(doc);
-    }
-    if models.is_empty() {
-        let why: Vec<String> = skipped
-            .iter()
-            .map(|s| format!("{}: {}", s.kind.name(), s.reason))
-            .collect();
-        return Err(crate::study::invalid(format!(
-            "no model can give these outputs ({})",
-            why.join("; ")
-        )));
     }
     let (input, deflection, unit) = match &spec.history {
         Some(h) => (

@@ -129,6 +129,31 @@ pub struct Blend {
     pub status: String,
 }
 
+/// The maximizer of a unimodal `f` on `[lo, hi]` by 40 golden-section
+/// steps (the bracket shrinks by 0.618^40, about 4e-9).
+fn golden_max(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let gr = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut lo, mut hi) = (lo, hi);
+    let (mut x1, mut x2) = (hi - gr * (hi - lo), lo + gr * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..40 {
+        if f1 > f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - gr * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + gr * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// One phase's SOCP: maximize `Re(e^{-i phi} a^T w)`; its value and `w`.
 fn phase_socp(d: &BlendData, beta: f64, phi: f64) -> Option<(f64, Vec<f64>)> {
     let m = d.a.len();
@@ -180,31 +205,12 @@ pub fn optimal_blend(d: &BlendData, beta: f64) -> Result<Blend, BlendError> {
     };
     // golden-section refinement of g(phi) around the best grid phase
     let h = std::f64::consts::PI / n as f64;
-    let (mut lo, mut hi) = (bphi - h, bphi + h);
-    let gr = (5f64.sqrt() - 1.0) / 2.0;
     let g = |p: f64| {
         phase_socp(d, beta, p)
             .map(|x| x.0)
             .unwrap_or(f64::NEG_INFINITY)
     };
-    let (mut x1, mut x2) = (hi - gr * (hi - lo), lo + gr * (hi - lo));
-    let (mut f1, mut f2) = (g(x1), g(x2));
-    for _ in 0..40 {
-        if f1 > f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - gr * (hi - lo);
-            f1 = g(x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + gr * (hi - lo);
-            f2 = g(x2);
-        }
-    }
-    let phi = 0.5 * (lo + hi);
+    let phi = golden_max(&g, bphi - h, bphi + h);
     if let Some((v, w)) = phase_socp(d, beta, phi) {
         if v > bv {
             bv = v;
@@ -341,33 +347,11 @@ pub fn isolated_at_fixed_target(
     let Some((mut bv, mut bphi, mut bpsi, mut bw)) = best else {
         return Err(BlendError::NoSolution);
     };
-    let golden = |f: &dyn Fn(f64) -> f64, lo: f64, hi: f64| -> f64 {
-        let gr = (5f64.sqrt() - 1.0) / 2.0;
-        let (mut lo, mut hi) = (lo, hi);
-        let (mut x1, mut x2) = (hi - gr * (hi - lo), lo + gr * (hi - lo));
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        for _ in 0..40 {
-            if f1 > f2 {
-                hi = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = hi - gr * (hi - lo);
-                f1 = f(x1);
-            } else {
-                lo = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = lo + gr * (hi - lo);
-                f2 = f(x2);
-            }
-        }
-        0.5 * (lo + hi)
-    };
     let hphi = if maximize { 2.0 * pi } else { pi } / nphi as f64;
     let hpsi = 2.0 * pi / 72.0;
     for _ in 0..if maximize { 4 } else { 1 } {
         let psi0 = bpsi;
-        let phi = golden(
+        let phi = golden_max(
             &|p| score(p, psi0).map_or(f64::NEG_INFINITY, |x| x.0),
             bphi - hphi,
             bphi + hphi,
@@ -379,7 +363,7 @@ pub fn isolated_at_fixed_target(
         }
         if maximize {
             let phi0 = bphi;
-            let psi = golden(
+            let psi = golden_max(
                 &|q| score(phi0, q).map_or(f64::NEG_INFINITY, |x| x.0),
                 bpsi - hpsi,
                 bpsi + hpsi,

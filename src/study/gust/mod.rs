@@ -10,7 +10,7 @@
 
 use crate::analysis::gust::{self, OneMinusCosine};
 use crate::analysis::turbulence::{self, Turbulence};
-use crate::model::{assemble, ModelKind, StateSpace};
+use crate::model::{ModelKind, StateSpace};
 use crate::study::analyze::UnitsDoc;
 use crate::study::response::{output_unit, Skipped};
 use crate::vehicle::{Air, Vehicle};
@@ -277,41 +277,17 @@ pub fn gust_doc(v: &Vehicle<f64>, spec: &GustSpec) -> Result<GustDoc, Error> {
     let veh = flight(v, spec)?;
     let us = velocities(&veh, spec)?;
     let omega = crate::analysis::response::log_space(spec.omega.0, spec.omega.1, PSD_POINTS)?;
-    let mut models = Vec::new();
-    let mut skipped = Vec::new();
-    for &kind in &spec.models {
-        let built = assemble(&veh, kind).map_err(Error::from).and_then(|m| {
-            let ks = spec
-                .outputs
-                .iter()
-                .map(|o| crate::analysis::residues::output_index(&m, o))
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok((m, ks))
-        });
-        let (m, ks) = match built {
-            Ok(x) => x,
-            Err(e) if spec.lenient && spec.models.len() > 1 => {
-                skipped.push(Skipped {
-                    kind,
-                    reason: e.to_string(),
-                });
-                continue;
-            }
-            Err(e) => return Err(e),
-        };
-        let doc = model_doc(&m, &ks, spec, &us, &omega, &veh)
-            .map_err(|e| e.context(format!("{} model", kind.name())))?;
+    let (built, skipped) = crate::study::response::models_with_outputs(
+        &veh,
+        &spec.models,
+        &spec.outputs,
+        spec.lenient,
+    )?;
+    let mut models = Vec::with_capacity(built.len());
+    for (m, ks) in &built {
+        let doc = model_doc(m, ks, spec, &us, &omega, &veh)
+            .map_err(|e| e.context(format!("{} model", m.kind.name())))?;
         models.push(doc);
-    }
-    if models.is_empty() {
-        let why: Vec<String> = skipped
-            .iter()
-            .map(|s| format!("{}: {}", s.kind.name(), s.reason))
-            .collect();
-        return Err(crate::study::invalid(format!(
-            "no model can give these outputs ({})",
-            why.join("; ")
-        )));
     }
     Ok(GustDoc {
         aircraft: v.name.clone(),
